@@ -1,0 +1,222 @@
+"""Command line: run a scene, check a config, run validation cases.
+
+    python -m psph CONFIG [--set key.sub=value ...] [--restart latest|PATH] [--out DIR]
+                          [--max-steps N] [--end-time T] [--walltime 2h]
+    python -m psph check CONFIG [--set ...]      validate, print resolved config and estimates
+    python -m psph check --reference             print the annotated reference of every key
+    python -m psph validate CASE [--resolution N ...] [--json FILE]
+
+Exit codes: see psph/run.py (0 ok, 2 bad input, 3 unstable, 75 checkpointed).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+# One Numba thread per MPI rank unless the user asks otherwise (DESIGN.md §1).
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+from . import __version__  # noqa: E402
+
+SUBCOMMANDS = ("run", "check", "validate")
+
+
+def _run_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m psph", description="Run a psph scene from a YAML config.",
+                                epilog="Other commands: 'python -m psph check --help', 'python -m psph validate --help'.")
+    p.add_argument("config", help="scene YAML file (see docs/config_reference.yaml)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config key, e.g. --set time.end=0.5 (repeatable)")
+    p.add_argument("--restart", metavar="latest|PATH", help="continue from the newest valid checkpoint or a file")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: output.dir of the config)")
+    p.add_argument("--max-steps", type=int, metavar="N", help="stop after N steps in total (counting earlier runs)")
+    p.add_argument("--end-time", type=float, metavar="T", help="end time in s (overrides time.end)")
+    p.add_argument("--walltime", metavar="SECONDS|90m|2h|HH:MM:SS",
+                   help="wall-clock budget: checkpoint and exit 75 before it runs out")
+    p.add_argument("--verbose-ranks", action="store_true", help="log from every rank, not just rank 0")
+    p.add_argument("--version", action="version", version=f"psph {__version__}")
+    return p
+
+
+def _check_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m psph check",
+                                description="Validate a config; print the resolved config, particle counts, "
+                                            "the first time step with its binding limit, and the cost estimate. "
+                                            "Writes nothing.")
+    p.add_argument("config", nargs="?", help="scene YAML file")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--reference", action="store_true", help="print the annotated reference of every config key")
+    p.add_argument("--quiet", action="store_true", help="print only the summary, not the resolved config")
+    return p
+
+
+def _validate_parser() -> argparse.ArgumentParser:
+    from .validate.cases import CASES
+
+    p = argparse.ArgumentParser(prog="python -m psph validate",
+                                description="Run an analytical validation case at one or more resolutions; "
+                                            "print errors, wall time, particle-steps/s and convergence orders.")
+    p.add_argument("case", choices=sorted(CASES), help="validation case")
+    p.add_argument("--resolution", type=int, action="append", metavar="N",
+                   help="particles across the characteristic length (repeatable; default: the case's sweep)")
+    p.add_argument("--json", metavar="FILE", help="write the results as a JSON list")
+    p.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
+                   help="case option, e.g. --opt kernel=cubic_spline --opt h_factor=1.5 --opt end=0.5")
+    return p
+
+
+def _setup_logging(comm, all_ranks=False):
+    from . import log
+
+    log.setup(comm.rank, comm.size, all_ranks=all_ranks or None)
+    return log.get("psph")
+
+
+def _fail(comm, logger, msg: str, code: int) -> int:
+    if comm.rank == 0:
+        print(f"psph: error: {msg}", file=sys.stderr, flush=True)
+    return code
+
+
+def cmd_run(argv) -> int:
+    args = _run_parser().parse_args(argv)
+    from .config import ConfigError, load
+    from .parallel.comm import world
+    from .run import EXIT_INPUT, EXIT_UNSTABLE, InputError, Runner, parse_walltime
+
+    comm = world()
+    logger = _setup_logging(comm, args.verbose_ranks)
+    try:
+        cfg = load(args.config, args.overrides)
+        walltime = parse_walltime(args.walltime)
+        if args.max_steps is not None and args.max_steps < 0:
+            raise InputError(f"--max-steps must be >= 0, got {args.max_steps}")
+        runner = Runner(cfg, comm, out_dir=args.out, restart=args.restart, max_steps=args.max_steps,
+                        end_time=args.end_time, walltime=walltime, source=args.config)
+        return runner.run()
+    except (ConfigError, InputError) as e:
+        return _fail(comm, logger, str(e), EXIT_INPUT)
+    except Exception as e:  # classified below
+        from .io.snapshot import OutputError
+        from .parallel.decomposition import DecompositionError
+        from .simulation import SimulationError
+
+        if isinstance(e, (OutputError, DecompositionError)):
+            return _fail(comm, logger, str(e), EXIT_INPUT)
+        if isinstance(e, SimulationError):
+            return _fail(comm, logger, f"{e} (last good snapshot and checkpoint kept)", EXIT_UNSTABLE)
+        raise
+
+
+def cmd_check(argv) -> int:
+    args = _check_parser().parse_args(argv)
+    from .config import ConfigError, dump, load, reference_text
+
+    if args.reference:
+        sys.stdout.write(reference_text())
+        return 0
+    if not args.config:
+        print("psph check: error: a CONFIG file is required (or --reference)", file=sys.stderr)
+        return 2
+    from .run import estimate
+
+    try:
+        cfg = load(args.config, args.overrides)
+        est = estimate(cfg)
+    except ConfigError as e:
+        print(f"psph: error: {e}", file=sys.stderr)
+        return 2
+    except ValueError as e:
+        print(f"psph: error: {args.config}: {e}", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        print("# resolved configuration")
+        print(dump(cfg))
+    print(f"# {args.config}: OK")
+    print(f"model:      {est['model']}")
+    print(f"particles:  {est['particles']} ({est['fluid_particles']} fluid, {est['wall_particles']} wall)")
+    print(f"domain:     lo {est['domain']['lo']} hi {est['domain']['hi']} periodic {est['domain']['periodic']}"
+          + (f"; open faces (outflow) {', '.join(est['open_faces'])}" if est['open_faces'] else ""))
+    print(f"time step:  {est['dt']:.4g} s at the start, bound by the {est['dt_limit']} limit")
+    rate = 2.0e5  # particle-steps/s per core, a conservative figure from docs/benchmarks.md
+    print(f"cost:       about {est['steps']} steps, {est['particle_steps']:.3g} particle-steps "
+          f"(~{est['particle_steps'] / rate / 60:.1f} core-minutes at {rate:.0e} particle-steps/s per core)")
+    return 0
+
+
+def cmd_validate(argv) -> int:
+    args = _validate_parser().parse_args(argv)
+    import yaml
+
+    from .parallel.comm import world
+    from .validate.cases import CASES, convergence_orders, run_case
+
+    comm = world()
+    _setup_logging(comm)
+    case = CASES[args.case]
+    opts = {}
+    for o in args.opt:
+        if "=" not in o:
+            print(f"psph validate: error: --opt needs KEY=VALUE, got {o!r}", file=sys.stderr)
+            return 2
+        k, v = o.split("=", 1)
+        opts[k] = yaml.safe_load(v)
+    res = args.resolution or list(case.resolutions)
+    if any(r <= 0 for r in res):
+        print("psph validate: error: --resolution must be positive", file=sys.stderr)
+        return 2
+    results = []
+    for N in res:
+        r = run_case(args.case, N, comm, opts)
+        results.append(r)
+        if comm.rank == 0:
+            mt = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in r["metrics"].items())
+            print(f"{args.case} N={N}: {r['particles']} particles, {r['steps']} steps, "
+                  f"{r['wall_time_s']:.2f} s, {r['particle_steps_per_s']:.3g} particle-steps/s; {mt}", flush=True)
+    if len(results) >= 2 and case.error_metric and comm.rank == 0:
+        orders = convergence_orders(results, case.error_metric)
+        print(f"observed order of {case.error_metric}: " + ", ".join(
+            f"{a['resolution']}->{b['resolution']}: {o:.2f}" for a, b, o in zip(results, results[1:], orders)))
+    if args.json and comm.rank == 0:
+        with open(args.json, "w") as fh:
+            json.dump(results, fh, indent=2, default=float)
+    return 0
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        _run_parser().print_help()
+        print("\ncommands:\n  run (default)  run a scene\n  check          validate a config\n"
+              "  validate       analytical validation cases")
+        return 0
+    if argv[0] == "--version":
+        print(f"psph {__version__}")
+        return 0
+    cmd = argv[0] if argv[0] in SUBCOMMANDS else "run"
+    rest = argv[1:] if argv[0] in SUBCOMMANDS else argv
+    return {"run": cmd_run, "check": cmd_check, "validate": cmd_validate}[cmd](rest)
+
+
+def _entry() -> None:
+    try:
+        code = main()
+    except SystemExit:
+        raise
+    except BaseException:
+        # An unexpected error on one rank must not leave the others hanging.
+        import traceback
+
+        traceback.print_exc()
+        sys.stderr.flush()
+        from .parallel.comm import abort_if_parallel
+
+        abort_if_parallel(1)
+        code = 1
+    sys.exit(code)
+
+
+if __name__ == "__main__":
+    _entry()

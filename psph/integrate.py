@@ -1,0 +1,98 @@
+"""Time integration: second-order predictor-corrector (explicit midpoint).
+
+Paper §2.1 marches with "a second-order predictor-corrector scheme".  psph uses
+the explicit midpoint rule, which needs no state carried between steps (so a
+restart continues bit for bit from x, v, rho alone):
+
+    predictor:  a^n = A(x^n, v^n);          dt from the limits below
+                x* = x^n + dt/2 v^n,  v* = v^n + dt/2 a^n,  rho* = rho^n + dt/2 drho^n
+    corrector:  a* = A(x*, v*)
+                x^{n+1} = x^n + dt v*,  v^{n+1} = v^n + dt a*,  rho^{n+1} = rho^n + dt drho*
+
+Time-step limits (DESIGN.md §4), the minimum is taken and its name reported:
+    acoustic  cfl h / (c_max + |v|_max)          (Eq. 11 without the viscous part)
+    viscous   f_v h^2 / nu_max
+    force     f_a sqrt(h / |a|_max)
+    dt_max    from the config
+Wall particles move with their prescribed velocity.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .model import Model
+from .state import Particles
+
+
+def time_step(model: Model, vmax: float, amax: float) -> tuple[float, str]:
+    limits = {
+        "acoustic": model.cfl * model.h / (model.c_max + vmax),
+        "viscous": model.viscous_factor * model.h ** 2 / model.nu_max if model.nu_max > 0 else math.inf,
+        "force": model.force_factor * math.sqrt(model.h / amax) if amax > 0 else math.inf,
+        "dt_max": model.dt_max,
+    }
+    name = min(limits, key=limits.get)
+    return limits[name], name
+
+
+class MidpointIntegrator:
+    name = "midpoint-pc"
+
+    def __init__(self, model: Model, solver, comm):
+        self.model = model
+        self.solver = solver
+        self.comm = comm
+        self.last_limit = ""
+        self.last_amax = 0.0
+
+    def step(self, P: Particles, t: float, t_end: float | None = None) -> float:
+        """Advance the real particles by one step; returns dt. Ghosts are stale after."""
+        model, solver = self.model, self.solver
+        n = P.n_real
+        cont = model.density_method == "continuity"
+        a = np.zeros((n, model.dim))
+        drho = np.zeros(n) if cont else None
+        fluid = P.real("kind") == 0
+        wall = ~fluid
+
+        solver.prepare(P)
+        amax = solver.evaluate(P, a, drho)
+        v = P.real("v")
+        vmax = float(np.sqrt((v[fluid] ** 2).sum(axis=1).max())) if fluid.any() else 0.0
+        vmax = self.comm.max(vmax)
+        amax = self.comm.max(amax)
+        dt, limit = time_step(model, vmax, amax)
+        if t_end is not None and t + dt > t_end:
+            dt = max(t_end - t, 0.0)
+        self.last_limit = limit
+        self.last_amax = amax
+
+        x = P.real("x")
+        rho = P.real("rho")
+        x0 = x.copy()
+        v0 = v.copy()
+        rho0 = rho.copy() if cont else None
+        half = 0.5 * dt
+        x[fluid] += half * v0[fluid]
+        v[fluid] += half * a[fluid]
+        if wall.any():
+            vw = P.real("vwall")
+            x[wall] += half * vw[wall]
+        if cont:
+            rho[fluid] += half * drho[fluid]
+        vhalf = v.copy()
+
+        solver.refresh_positions(P)
+        solver.evaluate(P, a, drho)
+
+        x[:] = x0
+        x[fluid] += dt * vhalf[fluid]
+        v[fluid] = v0[fluid] + dt * a[fluid]
+        if wall.any():
+            x[wall] += dt * P.real("vwall")[wall]
+        if cont:
+            rho[fluid] = rho0[fluid] + dt * drho[fluid]
+        P.clear_ghosts()
+        return dt

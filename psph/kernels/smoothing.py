@@ -1,0 +1,267 @@
+r"""SPH smoothing kernels: cubic spline (M4) and Wendland C2, 1D/2D/3D.
+
+All kernels have compact support :math:`r < 2h`; with :math:`q = r/h`,
+
+Cubic spline (Monaghan & Lattanzio 1985; Monaghan 1992, 2005)::
+
+    W(q) = sigma_d * { 1 - 3/2 q^2 + 3/4 q^3      0 <= q < 1
+                     { 1/4 (2 - q)^3              1 <= q < 2
+                     { 0                          q >= 2
+
+    sigma_1 = 2 / (3 h),  sigma_2 = 10 / (7 pi h^2),  sigma_3 = 1 / (pi h^3)
+
+    dW/dr   = sigma_d / h   * { -3 q + 9/4 q^2   ;  -3/4 (2 - q)^2 }
+    d2W/dr2 = sigma_d / h^2 * { -3 + 9/2 q       ;   3/2 (2 - q)   }
+
+W, dW/dr and d2W/dr2 are continuous (the third derivative jumps at q = 1, 2).
+
+Wendland C2 (Wendland 1995; Dehnen & Aly 2012), written with support 2h,
+t = 1 - q/2, for 0 <= q < 2 (zero beyond):
+
+    1D:     W = sigma_1 t^3 (3/2 q + 1),        sigma_1 = 5 / (8 h)
+            dW/dr   = -3 sigma_1 q t^2 / h
+            d2W/dr2 = -3 sigma_1 t (1 - 3/2 q) / h^2
+    2D/3D:  W = sigma_d t^4 (2 q + 1),          sigma_2 = 7 / (4 pi h^2),
+                                                sigma_3 = 21 / (16 pi h^3)
+            dW/dr   = -5 sigma_d q t^3 / h
+            d2W/dr2 = -5 sigma_d t^2 (1 - 2 q) / h^2
+
+The radial argument ``r`` is a distance (r >= 0); ``W`` uses ``|r|`` so it is
+even in ``r``.  Vector gradients follow from ``grad_i W_ij = (dW/dr)(r_ij)
+(x_i - x_j) / r_ij``; :func:`pair_values` returns ``(dW/dr)/r`` for that.
+
+Numba: every function here is ``@njit(cache=True, fastmath=False)``.  Inside
+jitted code dispatch by the integer kernel id ``kid`` (see :data:`KERNELS`)
+with :func:`w`, :func:`dwdr`, :func:`d2wdr2`.  An unknown ``kid`` or ``dim``
+gives NaN from the scalar functions; :func:`pair_values` raises ValueError.
+
+References
+----------
+J.J. Monaghan, Smoothed particle hydrodynamics, ARA&A 30 (1992) 543.
+J.J. Monaghan, Smoothed particle hydrodynamics, Rep. Prog. Phys. 68 (2005) 1703.
+H. Wendland, Piecewise polynomial, positive definite and compactly supported
+radial functions of minimal degree, Adv. Comput. Math. 4 (1995) 389.
+W. Dehnen & H. Aly, Improving convergence in smoothed particle hydrodynamics
+simulations without pairing instability, MNRAS 425 (2012) 1068.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "KernelInfo", "KERNELS", "get_kernel",
+    "CUBIC_SPLINE", "WENDLAND_C2",
+    "cubic_w", "cubic_dwdr", "cubic_d2wdr2", "cubic_norm",
+    "wendland_c2_w", "wendland_c2_dwdr", "wendland_c2_d2wdr2", "wendland_c2_norm",
+    "w", "dwdr", "d2wdr2", "pair_values",
+]
+
+CUBIC_SPLINE = 0
+WENDLAND_C2 = 1
+
+
+@dataclass(frozen=True)
+class KernelInfo:
+    name: str
+    kid: int        # integer id used for dispatch inside jitted code
+    support: float  # support radius in units of h
+    doc: str = ""
+
+
+KERNELS: dict[str, KernelInfo] = {
+    "cubic_spline": KernelInfo(
+        "cubic_spline", CUBIC_SPLINE, 2.0,
+        "Monaghan M4 cubic B-spline, support 2h (Monaghan 1992, 2005)"),
+    "wendland_c2": KernelInfo(
+        "wendland_c2", WENDLAND_C2, 2.0,
+        "Wendland C2, support 2h; 1D: (1-q/2)^3(1.5q+1), 2D/3D: (1-q/2)^4(2q+1) "
+        "(Wendland 1995; Dehnen & Aly 2012)"),
+}
+
+
+def get_kernel(name: str) -> KernelInfo:
+    """Look up a kernel by name; ValueError lists the valid names."""
+    try:
+        return KERNELS[name]
+    except (KeyError, TypeError):
+        raise ValueError(
+            f"unknown kernel {name!r}; valid kernels: {', '.join(sorted(KERNELS))}"
+        ) from None
+
+
+# --------------------------------------------------------------------------
+# cubic spline (M4)
+# --------------------------------------------------------------------------
+@njit(cache=True, fastmath=False)
+def cubic_norm(h, dim):
+    """Normalisation sigma_d of the cubic spline (NaN for a bad dim)."""
+    if dim == 1:
+        return 2.0 / (3.0 * h)
+    elif dim == 2:
+        return 10.0 / (7.0 * math.pi * h * h)
+    elif dim == 3:
+        return 1.0 / (math.pi * h * h * h)
+    return np.nan
+
+
+@njit(cache=True, fastmath=False)
+def cubic_w(r, h, dim):
+    q = abs(r) / h
+    s = cubic_norm(h, dim)
+    if q < 1.0:
+        return s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+    elif q < 2.0:
+        t = 2.0 - q
+        return s * 0.25 * t * t * t
+    return 0.0 * s
+
+
+@njit(cache=True, fastmath=False)
+def cubic_dwdr(r, h, dim):
+    q = r / h
+    s = cubic_norm(h, dim) / h
+    if q < 1.0:
+        return s * q * (-3.0 + 2.25 * q)
+    elif q < 2.0:
+        t = 2.0 - q
+        return -0.75 * s * t * t
+    return 0.0 * s
+
+
+@njit(cache=True, fastmath=False)
+def cubic_d2wdr2(r, h, dim):
+    q = r / h
+    s = cubic_norm(h, dim) / (h * h)
+    if q < 1.0:
+        return s * (-3.0 + 4.5 * q)
+    elif q < 2.0:
+        return 1.5 * s * (2.0 - q)
+    return 0.0 * s
+
+
+# --------------------------------------------------------------------------
+# Wendland C2
+# --------------------------------------------------------------------------
+@njit(cache=True, fastmath=False)
+def wendland_c2_norm(h, dim):
+    """Normalisation sigma_d of Wendland C2 with support 2h (NaN for a bad dim)."""
+    if dim == 1:
+        return 5.0 / (8.0 * h)
+    elif dim == 2:
+        return 7.0 / (4.0 * math.pi * h * h)
+    elif dim == 3:
+        return 21.0 / (16.0 * math.pi * h * h * h)
+    return np.nan
+
+
+@njit(cache=True, fastmath=False)
+def wendland_c2_w(r, h, dim):
+    q = abs(r) / h
+    s = wendland_c2_norm(h, dim)
+    if q >= 2.0:
+        return 0.0 * s
+    t = 1.0 - 0.5 * q
+    if dim == 1:
+        return s * t * t * t * (1.5 * q + 1.0)
+    t2 = t * t
+    return s * t2 * t2 * (2.0 * q + 1.0)
+
+
+@njit(cache=True, fastmath=False)
+def wendland_c2_dwdr(r, h, dim):
+    q = r / h
+    s = wendland_c2_norm(h, dim) / h
+    if q >= 2.0:
+        return 0.0 * s
+    t = 1.0 - 0.5 * q
+    if dim == 1:
+        return -3.0 * s * q * t * t
+    return -5.0 * s * q * t * t * t
+
+
+@njit(cache=True, fastmath=False)
+def wendland_c2_d2wdr2(r, h, dim):
+    q = r / h
+    s = wendland_c2_norm(h, dim) / (h * h)
+    if q >= 2.0:
+        return 0.0 * s
+    t = 1.0 - 0.5 * q
+    if dim == 1:
+        return -3.0 * s * t * (1.0 - 1.5 * q)
+    return -5.0 * s * t * t * (1.0 - 2.0 * q)
+
+
+# --------------------------------------------------------------------------
+# dispatch by integer id (for jitted callers)
+# --------------------------------------------------------------------------
+@njit(cache=True, fastmath=False)
+def w(kid, r, h, dim):
+    """W(r, h) of kernel ``kid`` in ``dim`` dimensions."""
+    if kid == CUBIC_SPLINE:
+        return cubic_w(r, h, dim)
+    elif kid == WENDLAND_C2:
+        return wendland_c2_w(r, h, dim)
+    return np.nan
+
+
+@njit(cache=True, fastmath=False)
+def dwdr(kid, r, h, dim):
+    """dW/dr of kernel ``kid`` (r >= 0)."""
+    if kid == CUBIC_SPLINE:
+        return cubic_dwdr(r, h, dim)
+    elif kid == WENDLAND_C2:
+        return wendland_c2_dwdr(r, h, dim)
+    return np.nan
+
+
+@njit(cache=True, fastmath=False)
+def d2wdr2(kid, r, h, dim):
+    """d2W/dr2 of kernel ``kid`` (r >= 0)."""
+    if kid == CUBIC_SPLINE:
+        return cubic_d2wdr2(r, h, dim)
+    elif kid == WENDLAND_C2:
+        return wendland_c2_d2wdr2(r, h, dim)
+    return np.nan
+
+
+@njit(cache=True, fastmath=False)
+def pair_values(kid, dim, h, x, offsets, nbr, n_query):
+    """Kernel values for every pair of a CSR neighbour list.
+
+    For query ``i`` in ``[0, n_query)`` and pair ``k`` in
+    ``[offsets[i], offsets[i+1])`` with ``j = nbr[k]`` and
+    ``r = |x_i - x_j|`` (first ``dim`` columns of ``x``) returns float64
+    arrays of length ``len(nbr)``::
+
+        w[k]  = W(r)
+        f[k]  = (dW/dr)(r) / r      (0 when r == 0), so grad_i W_ij = f[k] (x_i - x_j)
+        d2[k] = (d2W/dr2)(r)
+
+    Pairs with r >= 2h give 0.  Entries of ``nbr`` not covered by
+    ``offsets[0]..offsets[n_query]`` are left 0.
+    """
+    if kid != CUBIC_SPLINE and kid != WENDLAND_C2:
+        raise ValueError("pair_values: unknown kernel id")
+    if dim < 1 or dim > 3 or x.shape[1] < dim:
+        raise ValueError("pair_values: dim must be 1, 2 or 3 and <= x.shape[1]")
+    npair = nbr.shape[0]
+    wv = np.zeros(npair, dtype=np.float64)
+    fv = np.zeros(npair, dtype=np.float64)
+    d2v = np.zeros(npair, dtype=np.float64)
+    for i in range(n_query):
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            r2 = 0.0
+            for d in range(dim):
+                dx = x[i, d] - x[j, d]
+                r2 += dx * dx
+            r = math.sqrt(r2)
+            wv[k] = w(kid, r, h, dim)
+            if r > 0.0:
+                fv[k] = dwdr(kid, r, h, dim) / r
+            d2v[k] = d2wdr2(kid, r, h, dim)
+    return wv, fv, d2v

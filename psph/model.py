@@ -1,0 +1,118 @@
+"""Resolved physical and numerical parameters of a scene.
+
+Everything a kernel needs as a number is computed here once, from the
+validated config: smoothing length, kernel id, per-phase reference densities
+and viscosities, the EOS stiffness B shared by all phases, sound speeds.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .kernels.smoothing import get_kernel
+
+
+@dataclass
+class Model:
+    dim: int
+    dx: float
+    h: float
+    kernel: str
+    kid: int
+    support: float  # interaction radius (m)
+    phase_names: list
+    rho0: np.ndarray  # per phase
+    mu: np.ndarray  # per phase, dynamic viscosity
+    gamma: float
+    B: float  # EOS stiffness, same for every phase (pressure continuity)
+    p_background: float
+    c: np.ndarray  # per-phase sound speed at rho0
+    body_force: np.ndarray
+    density_method: str
+    alpha: float  # artificial viscosity
+    cfl: float
+    viscous_factor: float
+    force_factor: float
+    dt_max: float
+    skin: float  # (m) neighbour-list skin
+    wall_repulsion: bool = False
+    lj_strength: float = 0.0
+    params: dict = field(default_factory=dict)
+
+    @property
+    def c_max(self) -> float:
+        return float(self.c.max())
+
+    @property
+    def nu_max(self) -> float:
+        return float((self.mu / self.rho0).max())
+
+    def summary(self) -> str:
+        ph = ", ".join(
+            f"{n} (rho0 {r:g} kg/m^3, mu {m:g} Pa s, c {c:.4g} m/s)"
+            for n, r, m, c in zip(self.phase_names, self.rho0, self.mu, self.c)
+        )
+        return (
+            f"{self.dim}D, dx {self.dx:g} m, h {self.h:g} m ({self.kernel}, support {self.support:g} m), "
+            f"EOS B {self.B:.4g} Pa gamma {self.gamma:g}, density {self.density_method}; phases: {ph}"
+        )
+
+
+def build_model(cfg: dict) -> Model:
+    dim = cfg["dim"]
+    res = cfg["resolution"]
+    dx = res["dx"]
+    h = res["h_factor"] * dx
+    kinfo = get_kernel(res["kernel"])
+    names = list(cfg["phases"])
+    rho0 = np.array([cfg["phases"][n]["rho0"] for n in names], dtype=np.float64)
+    mu = np.array([cfg["phases"][n]["mu"] for n in names], dtype=np.float64)
+    eos = cfg["eos"]
+    gamma = eos["gamma"]
+    c0 = eos["sound_speed"]
+    if c0 is None:
+        c0 = eos["velocity_scale"] / eos["mach"]
+    # c0 is the sound speed of the densest phase; one B for all phases keeps
+    # the pressure continuous across an interface at rest, so lighter phases
+    # are acoustically faster: c_k = c0 sqrt(rho0_max / rho0_k).
+    rho_ref = float(rho0.max())
+    B = rho_ref * c0 * c0 / gamma
+    c = np.sqrt(gamma * B / rho0)
+    t = cfg["time"]
+    support = kinfo.support * h
+    lj = cfg["wall_repulsion"]
+    g = np.asarray(cfg["body_force"], dtype=np.float64)
+    strength = lj["strength"]
+    if lj["enabled"] and strength is None:
+        gnorm = float(np.linalg.norm(g))
+        strength = 15.0 * gnorm * dx if gnorm > 0 else 15.0 * c0 * c0 * dx / float(
+            np.min(np.asarray(cfg["domain"]["hi"]) - np.asarray(cfg["domain"]["lo"]))
+        )
+    return Model(
+        dim=dim,
+        dx=dx,
+        h=h,
+        kernel=kinfo.name,
+        kid=kinfo.kid,
+        support=support,
+        phase_names=names,
+        rho0=rho0,
+        mu=mu,
+        gamma=gamma,
+        B=B,
+        p_background=eos["background_pressure"],
+        c=c,
+        body_force=g,
+        density_method=cfg["density"]["method"],
+        alpha=cfg["viscosity"]["artificial_alpha"],
+        cfl=t["cfl"],
+        viscous_factor=t["viscous_factor"],
+        force_factor=t["force_factor"],
+        dt_max=t["dt_max"] if t["dt_max"] is not None else math.inf,
+        skin=cfg["parallel"]["skin"] * support,
+        wall_repulsion=lj["enabled"],
+        lj_strength=float(strength or 0.0),
+        params=dict(cfg["params"]),
+    )

@@ -1,0 +1,46 @@
+"""Density: number-density summation and the continuity equation.
+
+Summation (multi-phase form, Hu & Adams 2006): sigma_i = sum_j W_ij (self
+included), V_i = 1/sigma_i, rho_i = m_i sigma_i.  Only the particle's own mass
+enters, so the density does not smear across an interface of density ratio
+1000.  With equal masses it equals the paper's Eq. 4 numerator over a uniform
+lattice; the paper's normalised form (Eq. 4) needs rho_j of the previous step
+and smears density across interfaces, so it is not used.
+
+Continuity (multi-phase form): d rho_i / dt = rho_i sum_j V_j (v_i - v_j) . grad W_ij
+with V_j = m_j / rho_j; walls contribute with their prescribed velocity.
+"""
+from numba import njit
+
+
+@njit(cache=True, fastmath=False)
+def number_density(n_query, offsets, nbr, w, w0, kind, m, sigma_out, rho_out, vol_out):
+    for i in range(n_query):
+        if kind[i] != 0:
+            continue
+        s = w0
+        for k in range(offsets[i], offsets[i + 1]):
+            s += w[k]
+        sigma_out[i] = s
+        rho_out[i] = m[i] * s
+        vol_out[i] = 1.0 / s
+
+
+@njit(cache=True, fastmath=False)
+def continuity(n_query, offsets, nbr, f, x, v, vwall, kind, rho, vol, dim, drho_out):
+    for i in range(n_query):
+        if kind[i] != 0:
+            drho_out[i] = 0.0
+            continue
+        acc = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            fk = f[k]
+            if fk == 0.0:
+                continue
+            dot = 0.0
+            for d in range(dim):
+                vj = v[j, d] if kind[j] == 0 else vwall[j, d]
+                dot += (v[i, d] - vj) * (x[i, d] - x[j, d])
+            acc += vol[j] * dot * fk
+        drho_out[i] = rho[i] * acc

@@ -1,0 +1,191 @@
+"""A simulation: scene -> decomposed particles -> time loop with monitoring.
+
+`Simulation` owns the state (particles, t, step), the decomposition, the
+solver and the integrator.  It knows nothing about MPI beyond the `Comm`
+wrapper and nothing about files beyond the `Output` object it is given.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from . import log
+from .integrate import MidpointIntegrator
+from .model import build_model
+from .scene import generate, load_into, make_particles
+from .solver import Solver
+
+
+class SimulationError(RuntimeError):
+    """The run cannot go on (NaN, exploding velocity); carries the step."""
+
+    def __init__(self, msg: str, step: int):
+        self.step = step
+        super().__init__(msg)
+
+
+class Simulation:
+    def __init__(self, cfg: dict, comm, particles=None, state: dict | None = None):
+        from .parallel.decomposition import SlabDecomposition
+        from .parallel.migrate import migrate
+
+        self.cfg = cfg
+        self.comm = comm
+        self.log = log.get("psph.sim")
+        self.model = build_model(cfg)
+        m = self.model
+        scene = generate(cfg, m)
+        self.scene_info = scene
+        self.domain = scene.domain
+        self.n_fluid0, self.n_wall0 = scene.n_fluid, scene.n_wall
+        self.open_faces = scene.open_faces
+        self.radius = m.support + m.skin
+        axis = cfg["parallel"]["axis"]
+        if particles is None:
+            # Every rank generated the whole lattice; rank 0 alone feeds the
+            # balanced decomposition (a global histogram), then each rank keeps
+            # its slab.
+            ax = axis if axis is not None else int(np.argmax(self.domain.length))
+            pos = scene.data["x"][:, ax] if comm.rank == 0 else np.zeros(0)
+            self.decomp = SlabDecomposition.balanced(comm, self.domain, pos, axis=ax, min_width=self.radius)
+            self.decomp.check(self.radius, periodic=self.domain.periodic[ax])
+            own = np.flatnonzero(self.decomp.owner(scene.data["x"][:, ax]) == comm.rank)
+            self.P = make_particles(m.dim)
+            load_into(self.P, scene, own)
+            self.t = cfg["time"]["start"]
+            self.step = 0
+            self.mass_out = 0.0
+            self.n_removed = 0
+        else:
+            # Restart: particles are an arbitrary chunk; send them home.
+            self.P = particles
+            d = state["decomposition"]
+            self.decomp = SlabDecomposition.from_dict(d) if d["bounds"] and len(d["bounds"]) == comm.size + 1 \
+                else SlabDecomposition.balanced(comm, self.domain, self.P.real("x")[:, d["axis"]], axis=d["axis"],
+                                                 min_width=self.radius)
+            self.decomp.check(self.radius, periodic=self.domain.periodic[self.decomp.axis])
+            migrate(comm, self.P, self.domain, self.decomp)
+            self.t = state["t"]
+            self.step = state["step"]
+            self.mass_out = state.get("mass_out", 0.0)
+            self.n_removed = state.get("n_removed", 0)
+        del scene
+        self._migrate = migrate
+        self.has_walls = comm.sum(int((self.P.real("kind") == 1).sum())) > 0
+        self.solver = Solver(m, comm, self.domain, self.decomp, self.has_walls)
+        self.integrator = MidpointIntegrator(m, self.solver, comm)
+        self.dt = 0.0
+        self.rebalance_every = cfg["parallel"]["rebalance_every"]
+        self.imbalance_threshold = cfg["parallel"]["imbalance_threshold"]
+        self.wall_time_steps = 0.0
+
+    # ------------------------------------------------------------------ info
+    def n_global(self) -> int:
+        return int(self.comm.sum(self.P.n_real))
+
+    def state_dict(self) -> dict:
+        """Scalars needed to continue the run exactly (for checkpoints)."""
+        return {
+            "t": self.t,
+            "step": self.step,
+            "dt": self.dt,
+            "mass_out": self.mass_out,
+            "n_removed": self.n_removed,
+            "decomposition": self.decomp.to_dict(),
+            "integrator": self.integrator.name,
+        }
+
+    def conserved(self) -> dict:
+        """Global totals for monitoring: fluid mass, kinetic energy, momentum."""
+        P = self.P
+        fl = P.real("kind") == 0
+        m = P.real("m")[fl]
+        v = P.real("v")[fl]
+        loc = np.zeros(2 + self.model.dim)
+        loc[0] = m.sum()
+        loc[1] = 0.5 * (m * (v ** 2).sum(axis=1)).sum()
+        loc[2:] = (m[:, None] * v).sum(axis=0)
+        tot = self.comm.sum_array(loc)
+        return {"mass": float(tot[0]), "kinetic_energy": float(tot[1]), "momentum": tot[2:].tolist(),
+                "mass_out": self.mass_out, "n_fluid": int(self.comm.sum(int(fl.sum())))}
+
+    # ------------------------------------------------------------------ stepping
+    def advance(self, t_end: float) -> float:
+        """One time step (not past t_end), then outflow, migration, checks."""
+        t0 = time.perf_counter()
+        dt = self.integrator.step(self.P, self.t, t_end)
+        self.t += dt
+        self.step += 1
+        self.dt = dt
+        self._remove_outflow()
+        tm = time.perf_counter()
+        self._migrate(self.comm, self.P, self.domain, self.decomp)
+        self.solver.timers.add("migrate", time.perf_counter() - tm)
+        self._check_finite()
+        if self.rebalance_every and self.step % self.rebalance_every == 0 and self.comm.size > 1:
+            self.rebalance()
+        self.wall_time_steps += time.perf_counter() - t0
+        return dt
+
+    def rebalance(self, force: bool = False) -> bool:
+        from .parallel.decomposition import SlabDecomposition, imbalance
+
+        before = imbalance(self.comm, self.P.n_real)
+        if not force and before <= self.imbalance_threshold:
+            return False
+        ax = self.decomp.axis
+        new = SlabDecomposition.balanced(self.comm, self.domain, self.P.real("x")[:, ax], axis=ax,
+                                         min_width=self.radius)
+        try:
+            new.check(self.radius, periodic=self.domain.periodic[ax])
+        except ValueError as e:
+            self.log.warning(f"rebalance skipped: {e}")
+            return False
+        self.decomp = new
+        self.solver.set_decomposition(new)
+        self._migrate(self.comm, self.P, self.domain, self.decomp)
+        after = imbalance(self.comm, self.P.n_real)
+        self.log.info(f"rebalanced at step {self.step}: imbalance (max/mean particles) {before:.3f} -> {after:.3f}")
+        return True
+
+    def _remove_outflow(self) -> None:
+        """Fluid particles that left the box through an open face are removed."""
+        if not self.open_faces:
+            return
+        P = self.P
+        x = P.real("x")
+        gone = np.zeros(P.n_real, dtype=bool)
+        lo, hi = self.domain.lo, self.domain.hi
+        for f in self.open_faces:
+            a = "xyz".index(f[0])
+            gone |= (x[:, a] < lo[a]) if f[1] == "-" else (x[:, a] > hi[a])
+        gone &= P.real("kind") == 0
+        if gone.any():
+            self.mass_out += float(P.real("m")[gone].sum())
+            self.n_removed += int(gone.sum())
+            P.keep_real(~gone)
+
+    def _check_finite(self) -> None:
+        P = self.P
+        v = P.real("v")
+        x = P.real("x")
+        bad = ~(np.isfinite(v).all(axis=1) & np.isfinite(x).all(axis=1) & np.isfinite(P.real("rho")))
+        vlim = 10.0 * self.model.c_max
+        fast = (v ** 2).sum(axis=1) > vlim * vlim
+        culprit = -1
+        reason = ""
+        if bad.any():
+            culprit = int(P.real("gid")[np.flatnonzero(bad)[0]])
+            reason = "non-finite position, velocity or density"
+        elif fast.any():
+            i = int(np.argmax((v ** 2).sum(axis=1)))
+            culprit = int(P.real("gid")[i])
+            reason = f"velocity {math.sqrt(float((v[i] ** 2).sum())):.3g} m/s exceeds 10 c_max = {vlim:.3g} m/s"
+        flags = self.comm.allgather((culprit, reason))
+        for g, r in flags:
+            if g >= 0:
+                raise SimulationError(f"step {self.step} (t = {self.t:.6g} s): particle gid {g}: {r}; "
+                                      f"the run is unstable (reduce the time-step factors or check the setup)",
+                                      self.step)

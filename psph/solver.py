@@ -1,0 +1,142 @@
+"""One evaluation of the right-hand side: the stages of DESIGN.md §2.
+
+Per time step the ghosts (periodic images, MPI halo copies) and the
+neighbour list are built once, with a radius of support + skin; the second
+(corrector) evaluation refreshes the ghosts' positions and velocities and
+reuses the list as long as no particle has moved more than half the skin.
+
+Stages of an evaluation, each followed by the halo refresh of exactly the
+fields the next stage reads on ghosts:
+
+  1. kernel values for every pair (w, W'/r);
+  2. density: number-density summation (then refresh rho) or, for the
+     continuity equation, the density carried as state;
+     EOS on real *and* ghost fluid particles (cheaper than sending p);
+  3. walls: extrapolated p, rho, V, viscous velocity (then refresh them);
+  4. momentum (+ d rho/dt for the continuity equation).
+
+Terms the scene does not enable are not constructed (e.g. no artificial
+viscosity pass, no Lennard-Jones pass, no wall stage without walls).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .kernels.neighbours import build_neighbour_list
+from .kernels.smoothing import pair_values, w as kernel_w
+from .model import Model
+from .physics import density, eos, momentum, walls
+from .state import Particles
+
+
+class Timers(dict):
+    def add(self, key: str, seconds: float) -> None:
+        self[key] = self.get(key, 0.0) + seconds
+
+
+class Solver:
+    # Fields a ghost needs at build time (all of them are copied at build).
+    STATE_REFRESH = ["x", "v"]
+
+    def __init__(self, model: Model, comm, domain, decomp, has_walls: bool):
+        from .parallel.halo import Halo
+
+        self.model = model
+        self.comm = comm
+        self.halo = Halo(comm, domain, decomp, radius=model.support + model.skin)
+        self.has_walls = has_walls
+        self.w0 = float(kernel_w(model.kid, 0.0, model.h, model.dim))
+        self.timers = Timers()
+        self.offsets = None
+        self.nbr = None
+        self.x_build = None
+        self.n_rebuilds = 0
+        self.refresh_state = list(self.STATE_REFRESH)
+        if model.density_method == "continuity":
+            self.refresh_state.append("rho")
+        self.refresh_walls = ["p", "rho", "vol", "vv"]
+
+    def set_decomposition(self, decomp) -> None:
+        self.halo.decomp = decomp
+
+    # ------------------------------------------------------------------ ghosts
+    def prepare(self, P: Particles) -> None:
+        """Build ghosts and the neighbour list for the current real particles."""
+        t0 = time.perf_counter()
+        self.halo.build(P)
+        t1 = time.perf_counter()
+        self.offsets, self.nbr = build_neighbour_list(
+            P.arrays["x"], P.n_real, P.n, self.model.support + self.model.skin
+        )
+        self.x_build = P.real("x").copy()
+        t2 = time.perf_counter()
+        self.timers.add("halo", t1 - t0)
+        self.timers.add("neighbours", t2 - t1)
+
+    def refresh_positions(self, P: Particles) -> None:
+        """Corrector stage: new x, v (, rho) on ghosts; rebuild if moved too far."""
+        t0 = time.perf_counter()
+        disp = P.real("x") - self.x_build
+        dmax = float(np.sqrt((disp * disp).sum(axis=1).max())) if P.n_real else 0.0
+        dmax = self.comm.max(dmax)
+        if 2.0 * dmax > self.model.skin:
+            self.n_rebuilds += 1
+            self.prepare(P)
+        else:
+            self.halo.refresh(P, self.refresh_state)
+        self.timers.add("halo", time.perf_counter() - t0)
+
+    # ------------------------------------------------------------------ RHS
+    def evaluate(self, P: Particles, a: np.ndarray, drho: np.ndarray | None) -> float:
+        """Accelerations (and d rho/dt) of the real particles; returns max |a|."""
+        m = self.model
+        n_real, n = P.n_real, P.n
+        A = P.arrays
+        t0 = time.perf_counter()
+        w, f, _ = pair_values(m.kid, m.dim, m.h, A["x"], self.offsets, self.nbr, n_real)
+        t1 = time.perf_counter()
+        self.timers.add("kernel", t1 - t0)
+
+        if m.density_method == "summation":
+            sigma = np.empty(n_real)
+            density.number_density(n_real, self.offsets, self.nbr, w, self.w0, A["kind"], A["m"],
+                                   sigma, A["rho"], A["vol"])
+            t2 = time.perf_counter()
+            self.halo.refresh(P, ["rho"])
+            t3 = time.perf_counter()
+            self.timers.add("density", t2 - t1)
+            self.timers.add("halo", t3 - t2)
+            t1 = t3
+        # Fluid volumes for all (real + ghost) fluid particles from m / rho.
+        fl = A["kind"][:n] == 0
+        A["vol"][:n][fl] = A["m"][:n][fl] / A["rho"][:n][fl]
+        eos.pressure(0, n, A["kind"], A["phase"], A["rho"], m.rho0, m.B, m.gamma, m.p_background, A["p"])
+        A["vv"][:n][fl] = A["v"][:n][fl]
+        t2 = time.perf_counter()
+        self.timers.add("eos", t2 - t1)
+
+        if self.has_walls:
+            walls.extrapolate(n_real, self.offsets, self.nbr, w, A["x"], A["v"], A["kind"], A["phase"],
+                              A["slip"], A["rho"], A["p"], A["m"], A["vwall"], m.body_force,
+                              m.rho0, m.B, m.gamma, m.p_background, m.dim, A["vv"], A["vol"])
+            t3 = time.perf_counter()
+            self.halo.refresh(P, self.refresh_walls)
+            t4 = time.perf_counter()
+            self.timers.add("walls", t3 - t2)
+            self.timers.add("halo", t4 - t3)
+            t2 = t4
+
+        amax2 = momentum.accelerate(n_real, self.offsets, self.nbr, f, A["x"], A["v"], A["vv"], A["kind"],
+                                    A["phase"], A["slip"], A["m"], A["rho"], A["p"], A["vol"], m.mu,
+                                    m.body_force, m.alpha, m.h, m.c, m.dim, a)
+        if m.wall_repulsion and self.has_walls:
+            walls.lennard_jones(n_real, self.offsets, self.nbr, A["x"], A["kind"], m.dx, m.lj_strength, m.dim, a)
+            fl_r = A["kind"][:n_real] == 0
+            amax2 = float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
+        if drho is not None:
+            density.continuity(n_real, self.offsets, self.nbr, f, A["x"], A["v"], A["vwall"], A["kind"],
+                               A["rho"], A["vol"], m.dim, drho)
+        self.timers.add("momentum", time.perf_counter() - t2)
+        return float(np.sqrt(amax2))

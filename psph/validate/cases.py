@@ -1,0 +1,253 @@
+"""Single-phase validation cases: Poiseuille, Couette, Taylor-Green, hydrostatic tank."""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..config import validate
+from ..simulation import Simulation
+
+
+# --------------------------------------------------------------------------- references
+def poiseuille_series(y, t, L, nu, F, nterms=200):
+    """Morris, Fox & Zhu (1997) start-up of plane Poiseuille flow, y in [0, L]."""
+    u = F / (2 * nu) * y * (L - y)
+    for n in range(nterms):
+        k = 2 * n + 1
+        u -= 4 * F * L ** 2 / (nu * math.pi ** 3 * k ** 3) * np.sin(k * math.pi * y / L) * math.exp(
+            -k * k * math.pi ** 2 * nu * t / L ** 2)
+    return u
+
+
+def couette_series(y, t, L, nu, V0, nterms=400):
+    u = V0 * y / L
+    for n in range(1, nterms + 1):
+        u += 2 * V0 / (n * math.pi) * (-1) ** n * np.sin(n * math.pi * y / L) * math.exp(
+            -n * n * math.pi ** 2 * nu * t / L ** 2)
+    return u
+
+
+# --------------------------------------------------------------------------- cases
+@dataclass
+class Case:
+    name: str
+    doc: str
+    resolutions: tuple  # default sweep (particles across the characteristic length)
+    ci_resolution: int
+    build: Callable  # (N, opts) -> raw config dict
+    measure: Callable  # (sim, history, opts) -> metrics dict
+    reference: dict
+    observe_every: int = 0  # steps between observe() calls (0: never)
+    observe: Callable | None = None
+    error_metric: str = ""  # metric used for the convergence order
+    opts: dict = field(default_factory=dict)
+
+
+def _channel(N, opts, moving_top: float | None):
+    L, nu, rho = 1e-3, 1e-6, 1000.0
+    dx = L / N
+    nx = max(int(opts.get("nx", 8)), 6)
+    cfg = {
+        "name": "couette" if moving_top is not None else "poiseuille",
+        "dim": 2,
+        "domain": {"lo": [0.0, 0.0], "hi": [nx * dx, L], "periodic": [True, False]},
+        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 1.3)), "kernel": opts.get("kernel", "wendland_c2")},
+        "phases": {"water": {"rho0": rho, "mu": nu * rho}},
+        "eos": {"velocity_scale": 2.5e-5, "mach": 0.1},
+        "fluid": [{"shape": {"all": True}, "phase": "water"}],
+        "walls": [{"faces": ["y-"]}, {"faces": ["y+"], "velocity": [moving_top or 0.0, 0.0]}],
+        "time": {"end": float(opts.get("end", 0.5 if moving_top is None else 0.5))},
+    }
+    if moving_top is None:
+        cfg["body_force"] = [2e-4, 0.0]
+    return cfg
+
+
+def _channel_measure(sim, history, opts, kind):
+    L, nu = 1e-3, 1e-6
+    P = sim.P
+    fl = P.real("kind") == 0
+    y = P.real("x")[fl, 1]
+    u = P.real("v")[fl, 0]
+    ys = np.concatenate(sim.comm.allgather(y))
+    us = np.concatenate(sim.comm.allgather(u))
+    if kind == "poiseuille":
+        ue = poiseuille_series(ys, sim.t, L, nu, 2e-4)
+    else:
+        ue = couette_series(ys, sim.t, L, nu, 2.5e-5)
+    l2 = float(np.sqrt(((us - ue) ** 2).sum() / (ue ** 2).sum()))
+    linf = float(np.abs(us - ue).max() / np.abs(ue).max())
+    return {"l2_error": l2, "linf_error": linf, "t_end": sim.t}
+
+
+def _tg_build(N, opts):
+    U, Re = 1.0, 100.0
+    dx = 1.0 / N
+    return {
+        "name": "taylor_green",
+        "dim": 2,
+        "params": {"U": U},
+        "domain": {"lo": [0.0, 0.0], "hi": [1.0, 1.0], "periodic": [True, True]},
+        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 1.3)), "kernel": opts.get("kernel", "wendland_c2")},
+        "phases": {"fluid": {"rho0": 1.0, "mu": U * 1.0 / Re}},
+        "eos": {"sound_speed": 10.0 * U, "background_pressure": float(opts.get("background_pressure", 0.0))},
+        "fluid": [{
+            "shape": {"all": True}, "phase": "fluid",
+            "velocity": ["-U*cos(2*pi*x)*sin(2*pi*y)", "U*sin(2*pi*x)*cos(2*pi*y)"],
+            "pressure": "-0.25*U*U*(cos(4*pi*x) + cos(4*pi*y))",
+        }],
+        "time": {"end": float(opts.get("end", 1.0))},
+    }
+
+
+def _tg_observe(sim, history, opts):
+    v = sim.P.real("v")
+    vmax = float(np.sqrt((v ** 2).sum(axis=1).max())) if v.size else 0.0
+    history.append((sim.t, sim.comm.max(vmax)))
+
+
+def _tg_measure(sim, history, opts):
+    Re = 100.0
+    b = -8 * math.pi ** 2 / Re
+    t = np.array([h[0] for h in history])
+    vm = np.array([h[1] for h in history])
+    # Least-squares slope of log max|u| against t (skip the first acoustic transient).
+    sel = t >= 0.05 * t[-1]
+    slope = float(np.polyfit(t[sel], np.log(vm[sel]), 1)[0])
+    # L1 error of the velocity against the exact field at the end.
+    P = sim.P
+    x = P.real("x")
+    v = P.real("v")
+    e = math.exp(b * sim.t)
+    ue = -e * np.cos(2 * math.pi * x[:, 0]) * np.sin(2 * math.pi * x[:, 1])
+    ve = e * np.sin(2 * math.pi * x[:, 0]) * np.cos(2 * math.pi * x[:, 1])
+    err = sim.comm.sum(float(np.abs(v[:, 0] - ue).sum() + np.abs(v[:, 1] - ve).sum()))
+    ref = sim.comm.sum(float(np.abs(ue).sum() + np.abs(ve).sum()))
+    return {"decay_rate": slope, "decay_rate_error": abs(slope - b) / abs(b), "l1_error": err / ref,
+            "t_end": sim.t}
+
+
+def _hydro_build(N, opts):
+    H, W = 0.1, 0.1
+    dx = H / N
+    g = 9.81
+    return {
+        "name": "hydrostatic",
+        "dim": 2,
+        "params": {"H": H, "g": g, "rho": 1000.0},
+        "domain": {"lo": [0.0, 0.0], "hi": [W, 1.5 * H]},
+        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 1.3)), "kernel": opts.get("kernel", "wendland_c2")},
+        "phases": {"water": {"rho0": 1000.0, "mu": float(opts.get("mu", 1e-3))}},
+        "eos": {"velocity_scale": math.sqrt(2 * g * H), "mach": 0.1},
+        "density": {"method": "continuity"},
+        "viscosity": {"artificial_alpha": float(opts.get("alpha", 0.05))},
+        "body_force": [0.0, -g],
+        "fluid": [{"shape": {"box": {"lo": [0.0, 0.0], "hi": [W, H]}}, "phase": "water",
+                   "pressure": "rho*g*(H - y)"}],
+        "walls": [{"faces": ["x-", "x+", "y-"]}],
+        "time": {"end": 1e9, "max_steps": int(opts.get("steps", 20000))},
+    }
+
+
+def _hydro_measure(sim, history, opts):
+    H, g, rho = 0.1, 9.81, 1000.0
+    P = sim.P
+    fl = P.real("kind") == 0
+    x = P.real("x")[fl]
+    p = P.real("p")[fl] - sim.model.p_background
+    pe = rho * g * (H - x[:, 1])
+    err = sim.comm.max(float(np.abs(p - pe).max()) if p.size else 0.0) / (rho * g * H)
+    # Particles must stay inside the walls: x in [0, W], y >= 0 (the top is open).
+    lo, hi = (0.0, 0.0), (0.1, None)
+    out = int(((x[:, 0] < lo[0]) | (x[:, 0] > hi[0]) | (x[:, 1] < lo[1])).sum())
+    crossings = int(sim.comm.sum(out)) + int(sim.n_removed)
+    # pressure error away from the free surface (below 0.9 H), for reference
+    deep = x[:, 1] < 0.9 * H
+    err_deep = sim.comm.max(float(np.abs(p - pe)[deep].max()) if deep.any() else 0.0) / (rho * g * H)
+    return {"pressure_error": err, "pressure_error_deep": err_deep, "wall_crossings": crossings,
+            "steps": sim.step}
+
+
+def _poiseuille_measure(sim, history, opts):
+    return _channel_measure(sim, history, opts, "poiseuille")
+
+
+def _couette_measure(sim, history, opts):
+    return _channel_measure(sim, history, opts, "couette")
+
+
+CASES: dict[str, Case] = {
+    "poiseuille": Case(
+        "poiseuille", "plane Poiseuille start-up between no-slip walls (Morris, Fox & Zhu 1997)",
+        (10, 20, 40), 20, lambda N, o: _channel(N, o, None), _poiseuille_measure,
+        {"L": 1e-3, "nu": 1e-6, "F": 2e-4, "u_max": 2.5e-5, "solution": "series, VALIDATION.md"},
+        error_metric="l2_error"),
+    "couette": Case(
+        "couette", "plane Couette start-up, top wall at V0 = 2.5e-5 m/s",
+        (10, 20, 40), 20, lambda N, o: _channel(N, o, 2.5e-5), _couette_measure,
+        {"L": 1e-3, "nu": 1e-6, "V0": 2.5e-5, "solution": "series, VALIDATION.md"},
+        error_metric="l2_error"),
+    "taylor_green": Case(
+        "taylor_green", "Taylor-Green vortex, periodic unit square, Re = 100",
+        (25, 50, 100), 30, _tg_build, _tg_measure,
+        {"Re": 100, "U": 1.0, "decay_rate": -8 * math.pi ** 2 / 100},
+        observe_every=10, observe=_tg_observe, error_metric="decay_rate_error"),
+    "hydrostatic": Case(
+        "hydrostatic", "water column at rest in a tank with gravity, 20,000 steps",
+        (10, 20, 40), 20, _hydro_build, _hydro_measure,
+        {"H": 0.1, "rho": 1000.0, "g": 9.81, "solution": "p = rho g (H - y)"},
+        error_metric="pressure_error"),
+}
+
+
+def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:
+    """Run one case at resolution N; returns the JSON-ready result object."""
+    case = CASES[name]
+    opts = dict(opts or {})
+    raw = case.build(N, opts)
+    cfg = validate(raw, source=f"<validate {name}>")
+    sim = Simulation(cfg, comm)
+    t_end = cfg["time"]["end"]
+    max_steps = cfg["time"]["max_steps"]
+    history: list = []
+    if case.observe:
+        case.observe(sim, history, opts)
+    n = sim.n_global()
+    t0 = time.perf_counter()
+    while sim.t < t_end * (1 - 1e-12) and (max_steps is None or sim.step < max_steps):
+        sim.advance(t_end)
+        if case.observe and sim.step % case.observe_every == 0:
+            case.observe(sim, history, opts)
+    wall = time.perf_counter() - t0
+    if case.observe:
+        case.observe(sim, history, opts)
+    metrics = case.measure(sim, history, opts)
+    return {
+        "case": name,
+        "model": "wcsph",
+        "resolution": N,
+        "particles": n,
+        "steps": sim.step,
+        "wall_time_s": wall,
+        "particle_steps_per_s": n * sim.step / wall if wall > 0 else 0.0,
+        "ranks": comm.size,
+        "metrics": metrics,
+        "reference": case.reference,
+        "options": opts,
+    }
+
+
+def convergence_orders(results: list, metric: str) -> list:
+    """Observed order between successive resolutions: log(e1/e2)/log(N2/N1)."""
+    out = []
+    for a, b in zip(results, results[1:]):
+        e1, e2 = a["metrics"][metric], b["metrics"][metric]
+        if e1 > 0 and e2 > 0:
+            out.append(math.log(e1 / e2) / math.log(b["resolution"] / a["resolution"]))
+        else:
+            out.append(float("nan"))
+    return out
