@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from .model import Model
+from .physics import shifting
 from .state import Particles
 
 
@@ -86,6 +87,10 @@ class MidpointIntegrator:
 
         solver.refresh_positions(P)
         solver.evaluate(P, a, drho)
+        # --- particle shifting hook (psph/physics/shifting.py; only if shifting.enabled):
+        # computed from the corrector state just evaluated (x*, v*, rho*, ghosts
+        # current, same neighbour list: no extra halo refresh), applied after the update.
+        shift = shifting.compute(model, solver.offsets, solver.nbr, P, dt, vmax) if model.shifting else None
 
         x[:] = x0
         x[fluid] += dt * vhalf[fluid]
@@ -94,5 +99,8 @@ class MidpointIntegrator:
             x[wall] += dt * P.real("vwall")[wall]
         if cont:
             rho[fluid] = rho0[fluid] + dt * drho[fluid]
+        if shift is not None:  # particle shifting hook: x += delta r, Taylor-corrected v (, rho)
+            shifting.apply(P, shift)
+            self.last_shift_capped = shift.n_capped
         P.clear_ghosts()
         return dt

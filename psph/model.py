@@ -40,6 +40,12 @@ class Model:
     wall_repulsion: bool = False
     lj_strength: float = 0.0
     params: dict = field(default_factory=dict)
+    # Particle shifting (psph.physics.shifting); resolved only when enabled.
+    shifting: bool = False
+    shift_coefficient: float = 0.0  # A in delta r = -A h U dt grad C
+    shift_max: float = 0.0  # (m) cap on |delta r| per step
+    shift_velocity: float | None = None  # (m/s) U; None: the current max fluid speed
+    shift_surface_threshold: float = 0.0  # Shepard sum below which only tangential shift
 
     @property
     def c_max(self) -> float:
@@ -90,6 +96,16 @@ def build_model(cfg: dict) -> Model:
         strength = 15.0 * gnorm * dx if gnorm > 0 else 15.0 * c0 * c0 * dx / float(
             np.min(np.asarray(cfg["domain"]["hi"]) - np.asarray(cfg["domain"]["lo"]))
         )
+    sh = cfg.get("shifting") or {}
+    shift = {}
+    if sh.get("enabled", False):
+        shift = dict(
+            shifting=True,
+            shift_coefficient=float(sh["coefficient"]),
+            shift_max=float(sh["max_shift"]) * dx,
+            shift_velocity=None if sh["velocity_scale"] is None else float(sh["velocity_scale"]),
+            shift_surface_threshold=float(sh["surface_threshold"]),
+        )
     return Model(
         dim=dim,
         dx=dx,
@@ -115,4 +131,5 @@ def build_model(cfg: dict) -> Model:
         wall_repulsion=lj["enabled"],
         lj_strength=float(strength or 0.0),
         params=dict(cfg["params"]),
+        **shift,
     )

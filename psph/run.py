@@ -93,6 +93,13 @@ class Runner:
         self.restart = restart
         self.wall0 = time.perf_counter()
         self.stop = StopFlag()
+        from .scene import CORE_EXTRA
+        from .state import CORE_FIELDS
+
+        known = {f.name for f in CORE_FIELDS + CORE_EXTRA}
+        unknown = [f for f in cfg["output"]["fields"] if f not in known]
+        if unknown:
+            raise ConfigError("output.fields", f"unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
         check_writable(comm, self.out)  # OutputError on every rank; nothing written yet
         self.ckpt_dir = self.out / "checkpoints"
         self.phash = physics_hash(cfg)

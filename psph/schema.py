@@ -109,6 +109,25 @@ SCHEMA = Section(
             },
             doc="optional extra wall force",
         ),
+        "shifting": Section(
+            {
+                "enabled": Key("bool", default=False,
+                               doc="Fickian particle shifting after every step (Lind et al. 2012; Sun et al. 2017 "
+                                   "delta+-SPH), with the Taylor correction of v (and of rho when carried); "
+                                   "see psph/physics/shifting.py"),
+                "coefficient": Key("float", default=4.0, gt=0,
+                                   doc="A in delta r = -A h U dt grad C (A = 4: Sun et al.'s CFL Ma (2h)^2)"),
+                "max_shift": Key("float", default=0.1, gt=0, unit="dx",
+                                 doc="cap on |delta r| per step, in units of the particle spacing dx"),
+                "velocity_scale": Key("float", default=None, nullable=True, unit="m/s", gt=0,
+                                      doc="U in the shifting coefficient; null: the current maximum fluid speed"),
+                "surface_threshold": Key("float", default=0.95, min=0, max=1,
+                                         doc="fluid particles whose Shepard sum sum_j V_j W_ij is below this are "
+                                             "taken as near a free surface and shifted tangentially only "
+                                             "(1 inside the fluid, ~0.5 on the surface); walls count as support"),
+            },
+            doc="particle regularisation (off by default; for free-surface scenes check surface_threshold)",
+        ),
         "time": Section(
             {
                 "start": Key("float", default=0.0, unit="s", doc="start time"),

@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from .kernels.neighbours import build_neighbour_list
-from .kernels.smoothing import pair_values, w as kernel_w
+from .kernels.smoothing import pair_wf, w as kernel_w
 from .model import Model
 from .physics import density, eos, momentum, walls
 from .state import Particles
@@ -59,7 +59,7 @@ class Solver:
         self.refresh_walls = ["p", "rho", "vol", "vv"]
 
     def set_decomposition(self, decomp) -> None:
-        self.halo.decomp = decomp
+        self.halo.set_decomposition(decomp)
 
     # ------------------------------------------------------------------ ghosts
     def prepare(self, P: Particles) -> None:
@@ -95,7 +95,7 @@ class Solver:
         n_real, n = P.n_real, P.n
         A = P.arrays
         t0 = time.perf_counter()
-        w, f, _ = pair_values(m.kid, m.dim, m.h, A["x"], self.offsets, self.nbr, n_real)
+        w, f = pair_wf(m.kid, m.dim, m.h, A["x"], self.offsets, self.nbr, n_real)
         t1 = time.perf_counter()
         self.timers.add("kernel", t1 - t0)
 

@@ -14,6 +14,6 @@ def psph_cmd():
     return [sys.executable, "-m", "psph"]
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def root():
     return ROOT

@@ -435,10 +435,11 @@ def _assign_units(ustart: np.ndarray, ucount: np.ndarray, n_total: int, n_reader
 def read_checkpoint(comm, path):
     """Collective read: -> (particles, meta).
 
-    Each rank gets a contiguous chunk of the global rows (chunks split at
-    checksum-unit boundaries, balanced by count, independent of the writer's
-    rank count) as real particles, and verifies the checksums of the rows it
-    read.  The caller migrates the particles to their owners.  Raises
+    Each rank gets a contiguous chunk of the global rows as real particles
+    and verifies the checksums of the rows it read.  On the writer's rank
+    count, rank r gets exactly the rows rank r wrote, in their order; on any
+    other count the chunks are split at checksum-unit boundaries (at most
+    crc_block_rows rows, never spanning two writers), balanced by count.  The caller migrates the particles to their owners.  Raises
     CheckpointError on every rank for a missing or damaged file or a checksum
     mismatch."""
     mpi = _mpi(comm)
@@ -456,7 +457,12 @@ def read_checkpoint(comm, path):
     if msg:
         raise CheckpointError(msg)
 
-    owner = _assign_units(hdr["unit_start"], hdr["unit_count"], hdr["n_total"], size)
+    if size == hdr["writer_ranks"]:
+        # same rank count: every rank gets back exactly the rows it wrote, in
+        # order, so a restart continues bit for bit
+        owner = np.asarray(hdr["unit_writer"], dtype=np.int64)
+    else:
+        owner = _assign_units(hdr["unit_start"], hdr["unit_count"], hdr["n_total"], size)
     mine = np.flatnonzero(owner == rank)
     if mine.size:
         r0 = int(hdr["unit_start"][mine[0]])

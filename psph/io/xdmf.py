@@ -121,15 +121,15 @@ def _attribute_type(ncomp: int) -> str:
     return "Matrix"
 
 
-def _grid_xml(entry: XdmfEntry, base_dir: str, index: int) -> str:
+def _grid_xml(entry: XdmfEntry, base_dir: str) -> str:
     n, dim, fn = int(entry.n_total), int(entry.dim), entry.filename
     if "x" not in entry.fields:
         raise ValueError(f"XDMF entry {fn!r} has no 'x' field for the geometry")
     name = Path(fn).name
     if name.endswith(".h5"):
         name = name[:-3]
-    i1, i2, i3 = " " * 6, " " * 8, " " * 10
-    out = [f'    <Grid Name={quoteattr(name)} GridType="Uniform">\n',
+    i1, i2, i3 = " " * 8, " " * 10, " " * 12
+    out = [f'      <Grid Name={quoteattr(name)} GridType="Uniform">\n',
            f'{i1}<Time Value="{float(entry.time)!r}"/>\n',
            f'{i1}<Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1"/>\n']
     xn, xdt = _field_desc(entry, "x", base_dir)
@@ -156,7 +156,7 @@ def _grid_xml(entry: XdmfEntry, base_dir: str, index: int) -> str:
                    f'Center="Node">\n')
         out.append(_data_item(fn, fld, n, ncomp, dtype, i2))
         out.append(f"{i1}</Attribute>\n")
-    out.append("    </Grid>\n")
+    out.append("      </Grid>\n")
     return "".join(out)
 
 
@@ -168,13 +168,13 @@ def xdmf_text(entries, base_dir: str = ".", name: str = "particles") -> str:
            '<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>\n',
            '<Xdmf Version="2.0">\n',
            '  <Domain>\n',
-           f'   <Grid Name={quoteattr(name)} GridType="Collection" CollectionType="Temporal">\n']
-    for i, e in enumerate(entries):
+           f'    <Grid Name={quoteattr(name)} GridType="Collection" CollectionType="Temporal">\n']
+    for e in entries:
         if int(e.n_total) <= 0:
             log.debug("XDMF: snapshot %s has no particles, left out of the series", e.filename)
             continue
-        out.append(_grid_xml(e, base_dir, i))
-    out.append("   </Grid>\n  </Domain>\n</Xdmf>\n")
+        out.append(_grid_xml(e, base_dir))
+    out.append("    </Grid>\n  </Domain>\n</Xdmf>\n")
     return "".join(out)
 
 

@@ -265,3 +265,57 @@ def pair_values(kid, dim, h, x, offsets, nbr, n_query):
                 fv[k] = dwdr(kid, r, h, dim) / r
             d2v[k] = d2wdr2(kid, r, h, dim)
     return wv, fv, d2v
+
+
+@njit(cache=True, fastmath=False)
+def pair_wf(kid, dim, h, x, offsets, nbr, n_query):
+    """W and W'(r)/r for every pair (see pair_values), without d2W/dr2.
+
+    The hot path of the WCSPH step: normalisation constants are computed
+    once per call instead of once per pair, and the kernel branch is taken
+    outside the pair loop.
+    """
+    if dim < 1 or dim > 3 or x.shape[1] < dim:
+        raise ValueError("pair_wf: dim must be 1, 2 or 3 and <= x.shape[1]")
+    npair = nbr.shape[0]
+    wv = np.zeros(npair, dtype=np.float64)
+    fv = np.zeros(npair, dtype=np.float64)
+    inv_h = 1.0 / h
+    if kid == CUBIC_SPLINE:
+        s = cubic_norm(h, dim)
+    elif kid == WENDLAND_C2:
+        s = wendland_c2_norm(h, dim)
+    else:
+        raise ValueError("pair_wf: unknown kernel id")
+    sd = s * inv_h
+    for i in range(n_query):
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            r2 = 0.0
+            for d in range(dim):
+                dx = x[i, d] - x[j, d]
+                r2 += dx * dx
+            r = math.sqrt(r2)
+            q = r * inv_h
+            if q >= 2.0:
+                continue
+            if kid == WENDLAND_C2:
+                t = 1.0 - 0.5 * q
+                if dim == 1:
+                    wv[k] = s * t * t * t * (1.5 * q + 1.0)
+                    dw = -3.0 * sd * q * t * t
+                else:
+                    t2 = t * t
+                    wv[k] = s * t2 * t2 * (2.0 * q + 1.0)
+                    dw = -5.0 * sd * q * t2 * t
+            else:
+                if q < 1.0:
+                    wv[k] = s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+                    dw = sd * (-3.0 * q + 2.25 * q * q)
+                else:
+                    u = 2.0 - q
+                    wv[k] = s * 0.25 * u * u * u
+                    dw = -0.75 * sd * u * u
+            if r > 0.0:
+                fv[k] = dw / r
+    return wv, fv

@@ -106,6 +106,14 @@ class Halo:
         self._n = -1
         self.reset_counters()
 
+    def set_decomposition(self, decomp: SlabDecomposition) -> None:
+        """Switch to a new decomposition (after rebalancing), with the same
+        checks as the constructor; the plan is dropped (build() next)."""
+        Halo(self.comm, self.domain, decomp, self.radius)  # validates, raises alike on all ranks
+        self.decomp = decomp
+        self.plan = []
+        self._n_real = self._n = -1
+
     # ---------------------------------------------------------------- counters
     def reset_counters(self) -> None:
         """n_sent / bytes_sent count particles and bytes sent to OTHER ranks

@@ -100,6 +100,9 @@ def _tg_build(N, opts):
             "velocity": ["-U*cos(2*pi*x)*sin(2*pi*y)", "U*sin(2*pi*x)*cos(2*pi*y)"],
             "pressure": "-0.25*U*U*(cos(4*pi*x) + cos(4*pi*y))",
         }],
+        "shifting": {"enabled": bool(opts.get("shifting", False)),
+                     "coefficient": float(opts.get("shift_coefficient", 4.0)),
+                     "max_shift": float(opts.get("max_shift", 0.1))},
         "time": {"end": float(opts.get("end", 1.0))},
     }
 

@@ -54,6 +54,8 @@ def test_halo_refuses_thin_decomposition_without_mpi_traffic():
         Halo(SELF, tiny, SlabDecomposition.uniform(tiny, 8), 0.01)
     with pytest.raises(DecompositionError, match="periodic axis 1"):
         Halo(SELF, tiny, SlabDecomposition.uniform(tiny, 1), 0.08)
+    with pytest.raises(DecompositionError, match="do not span the domain"):
+        Halo(SELF, tiny, SlabDecomposition(0, [0.0, 0.09]), 0.01)
 
 
 def test_single_rank_nonperiodic_needs_no_width():
@@ -99,7 +101,7 @@ def test_balanced_min_width_and_empty():
     d = Domain((0.0, 0.0), (1.0, 1.0), (False, False))
     s = SlabDecomposition.balanced(SELF, d, np.full(1000, 0.5), nparts=4, min_width=0.2)
     assert np.all(s.widths() >= 0.2 - 1e-12)
-    s.check(0.2 - 1e-9)
+    s.check(0.2)  # exactly min_width wide passes (rounding is padded)
     e = SlabDecomposition.balanced(SELF, d, np.zeros(0), nparts=5)
     assert e == SlabDecomposition.uniform(d, 5, axis=0)
     with pytest.raises(DecompositionError, match="too small"):
@@ -109,3 +111,21 @@ def test_balanced_min_width_and_empty():
 def test_imbalance_one_rank():
     assert imbalance(SELF, 17) == 1.0
     assert imbalance(SELF, 0) == 1.0
+
+
+def test_halo_set_decomposition_validates_and_drops_plan():
+    from psph.state import Particles
+
+    d = Domain((0.0, 0.0), (1.0, 1.0), (True, True))
+    halo = Halo(SELF, d, SlabDecomposition.uniform(d, 1), 0.1)
+    p = Particles(2)
+    p.add_real({"gid": np.arange(3), "x": np.array([[0.05, 0.5], [0.5, 0.5], [0.95, 0.95]])}, 3)
+    halo.build(p)
+    assert p.n_ghost == 4  # particle 0: +x image; particle 2: -x, -y and the corner
+    with pytest.raises(DecompositionError):
+        halo.set_decomposition(SlabDecomposition.uniform(d, 2))
+    halo.set_decomposition(SlabDecomposition(1, [0.0, 1.0]))
+    with pytest.raises(RuntimeError, match="stale"):
+        halo.refresh(p, ["v"])
+    halo.build(p)
+    assert p.n_ghost == 4

@@ -255,3 +255,21 @@ def test_pair_values_match_scalars(kid, dim):
     beyond = out.sum()
     assert np.all(wv[out] == 0) and np.all(fv[out] == 0) and np.all(d2v[out] == 0)
     assert beyond > 0
+
+
+@pytest.mark.parametrize("name", sorted(S.KERNELS))
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_pair_wf_matches_pair_values(name, dim):
+    """The fused hot-path kernel pass equals the reference pass."""
+    from psph.kernels.neighbours import build_neighbour_list
+    from psph.kernels.smoothing import pair_wf
+
+    rng = np.random.default_rng(7 + dim)
+    x = rng.random((400, dim))
+    h = 0.08
+    kid = S.KERNELS[name].kid
+    offsets, nbr = build_neighbour_list(x, 300, 400, 2.2 * h)
+    w_ref, f_ref, _ = S.pair_values(kid, dim, h, x, offsets, nbr, 300)
+    w2, f2 = pair_wf(kid, dim, h, x, offsets, nbr, 300)
+    np.testing.assert_allclose(w2, w_ref, rtol=1e-12, atol=1e-14 * np.abs(w_ref).max())
+    np.testing.assert_allclose(f2, f_ref, rtol=1e-12, atol=1e-14 * np.abs(f_ref).max())

@@ -1,0 +1,211 @@
+r"""Particle shifting: a regularisation of the particle distribution (optional).
+
+Off unless the scene sets ``shifting.enabled``; nothing here is imported into a
+step otherwise.  Fickian particle shifting of Xu, Stansby & Laurence (2009)
+and Lind, Xu, Stansby & Rogers, J. Comput. Phys. 231 (2012) 1499, in the
+WCSPH form of the delta+-SPH model of Sun, Colagrossi, Marrone & Zhang,
+Comput. Methods Appl. Mech. Eng. 315 (2017) 25.
+
+After every time step each fluid particle i is moved by
+
+    delta r_i = -D grad C_i,        D = A h U dt                          (1)
+
+    grad C_i = sum_j V_j [1 + R (W_ij / W(dx))^n] grad_i W_ij            (2)
+
+with V_j = m_j / rho_j (fluid and wall particles alike: walls are part of the
+support, so a fluid particle is not drawn towards or pushed into a wall),
+the anti-clumping factor of Monaghan (2000) with R = 0.2, n = 4 (as in Lind
+et al. 2012 and Sun et al. 2017), U a velocity scale (the current maximum
+fluid speed unless the scene gives one) and A the dimensionless coefficient.
+Sun et al. write (1) as  delta r_i = -CFL Ma (2h)^2 grad C_i  with
+CFL = c0 dt / h and Ma = U / c0, i.e. A = 4; Lind et al. write D = A h |u_i| dt
+with A in [1, 6] (a local speed, which leaves stagnation points unshifted;
+psph uses the global U as Sun et al. do).  Over a time interval the shift is
+a diffusion of the particle concentration with diffusivity A h U, O(h), so it
+vanishes as the resolution increases.
+
+The magnitude is capped:  |delta r_i| <= max_shift (a length).
+
+Free surfaces: the shift must not move a particle normal to a free surface
+(it would push the surface layer outwards).  A particle whose Shepard sum
+
+    s_i = V_i W(0) + sum_j V_j W_ij                                      (3)
+
+is below ``surface_threshold`` (s = 1 inside, ~1/2 on a flat surface) has its
+incomplete support towards the outward normal n_i = -g_i / |g_i|,
+g_i = sum_j V_j grad_i W_ij, and keeps only the tangential part of the shift
+(the tangential-only free-surface shift of Lind et al. 2012, and of Sun et al.
+2017 near the surface):
+
+    delta r_i <- (I - n_i n_i) delta r_i.
+
+Taylor correction (Xu et al. 2009; Lind et al. 2012): a field phi
+carried by the particle is re-interpolated to the shifted position,
+
+    phi_i <- phi_i + delta r_i . grad phi_i,
+    grad phi_i = sum_j V_j (phi_j - phi_i) grad_i W_ij,                  (4)
+
+for the velocity (with the wall particles' extrapolated velocity vv, i.e.
+the no-slip mirror velocity, so the gradient next to a wall is right) and,
+when the density is carried as state (continuity equation), for rho.  With
+summation density rho follows from the new positions and needs no correction.
+
+Everything is evaluated from the corrector state of the step (x*, v*, rho*
+with ghosts current, as the corrector's own evaluation left them), so no extra
+halo refresh is needed; the shift is applied after the step's update.
+Particles are neither created nor removed and masses are untouched.
+
+All loops are @njit(cache=True, fastmath=False), free of MPI and I/O.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..kernels.smoothing import dwdr, w as kernel_w
+
+# Anti-clumping term of Eq. (2) (Monaghan 2000; Lind et al. 2012).
+R_TENSILE = 0.2
+N_TENSILE = 4
+
+
+@njit(cache=True, fastmath=False)
+def shift(n_query, offsets, nbr, kid, h, dim, x, vv, rho, vol, kind, w0, w_dx, R, nexp, D,
+          max_shift, surface_threshold, carry_rho, dr_out, dv_out, drho_out):
+    """delta r (Eqs. 1-3), (delta r . grad) v and (delta r . grad) rho (Eq. 4).
+
+    For fluid particles i in [0, n_query); walls get zeros.  Neighbours j may
+    be real, periodic images, MPI ghosts or walls.  Returns the number of
+    particles whose shift was capped.
+    """
+    ncap = 0
+    support = 2.0 * h
+    gc = np.zeros(3)  # grad C, Eq. 2
+    gn = np.zeros(3)  # plain kernel-gradient sum (surface normal)
+    gv = np.zeros((3, 3))  # gv[a, b] = d v_a / d x_b, Eq. 4
+    gr = np.zeros(3)  # grad rho, Eq. 4
+    xij = np.zeros(3)
+    dr = np.zeros(3)
+    for i in range(n_query):
+        for d in range(dim):
+            dr_out[i, d] = 0.0
+            dv_out[i, d] = 0.0
+        drho_out[i] = 0.0
+        if kind[i] != 0:
+            continue
+        for a in range(3):
+            gc[a] = 0.0
+            gn[a] = 0.0
+            gr[a] = 0.0
+            dr[a] = 0.0
+            for b in range(3):
+                gv[a, b] = 0.0
+        s = vol[i] * w0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            r2 = 0.0
+            for d in range(dim):
+                xij[d] = x[i, d] - x[j, d]
+                r2 += xij[d] * xij[d]
+            if r2 == 0.0 or r2 >= support * support:
+                continue
+            r = math.sqrt(r2)
+            wk = kernel_w(kid, r, h, dim)
+            fk = dwdr(kid, r, h, dim) / r  # grad_i W_ij = fk (x_i - x_j)
+            vj = vol[j]
+            s += vj * wk
+            q = wk / w_dx
+            vf = vj * fk
+            fac = vf * (1.0 + R * q ** nexp)
+            for d in range(dim):
+                gc[d] += fac * xij[d]
+                gn[d] += vf * xij[d]
+            for a in range(dim):
+                dva = vf * (vv[j, a] - vv[i, a])
+                for b in range(dim):
+                    gv[a, b] += dva * xij[b]
+            if carry_rho:
+                drj = vf * (rho[j] - rho[i])
+                for d in range(dim):
+                    gr[d] += drj * xij[d]
+        for d in range(dim):
+            dr[d] = -D * gc[d]
+        if s < surface_threshold:
+            # Near a free surface: keep the tangential part only.
+            gnn = 0.0
+            for d in range(dim):
+                gnn += gn[d] * gn[d]
+            if gnn > 0.0:
+                inv = 1.0 / math.sqrt(gnn)
+                dot = 0.0
+                for d in range(dim):
+                    dot += dr[d] * gn[d] * inv
+                for d in range(dim):
+                    dr[d] -= dot * gn[d] * inv
+            else:
+                for d in range(dim):
+                    dr[d] = 0.0
+        mag2 = 0.0
+        for d in range(dim):
+            mag2 += dr[d] * dr[d]
+        if mag2 > max_shift * max_shift:
+            sc = max_shift / math.sqrt(mag2)
+            for d in range(dim):
+                dr[d] *= sc
+            ncap += 1
+        for d in range(dim):
+            dr_out[i, d] = dr[d]
+        for a in range(dim):
+            acc = 0.0
+            for b in range(dim):
+                acc += gv[a, b] * dr[b]
+            dv_out[i, a] = acc
+        if carry_rho:
+            acc = 0.0
+            for d in range(dim):
+                acc += gr[d] * dr[d]
+            drho_out[i] = acc
+    return ncap
+
+
+class Shift:
+    """The shift of one step: computed from the corrector state, applied after the update."""
+
+    __slots__ = ("dr", "dv", "drho", "n_capped", "carry_rho")
+
+    def __init__(self, dr, dv, drho, n_capped, carry_rho):
+        self.dr, self.dv, self.drho, self.n_capped, self.carry_rho = dr, dv, drho, n_capped, carry_rho
+
+
+def compute(model, offsets, nbr, P, dt: float, vmax: float) -> Shift:
+    """Shift of the real particles from the current (corrector) state of P.
+
+    `offsets`, `nbr`: the step's neighbour list (psph.solver.Solver); the
+    arrays of P (real and ghost) must hold the state the corrector evaluated.
+    `vmax`: the global maximum fluid speed (used when the scene gives no U).
+    """
+    n = P.n_real
+    A = P.arrays
+    U = model.shift_velocity if model.shift_velocity is not None else vmax
+    D = model.shift_coefficient * model.h * U * dt
+    w0 = float(kernel_w(model.kid, 0.0, model.h, model.dim))
+    w_dx = float(kernel_w(model.kid, model.dx, model.h, model.dim))
+    carry = model.density_method == "continuity"
+    dr = np.zeros((n, model.dim))
+    dv = np.zeros((n, model.dim))
+    drho = np.zeros(n)
+    ncap = shift(n, offsets, nbr, model.kid, model.h, model.dim, A["x"], A["vv"], A["rho"], A["vol"], A["kind"],
+                 w0, w_dx, R_TENSILE, N_TENSILE, D, model.shift_max, model.shift_surface_threshold, carry,
+                 dr, dv, drho)
+    return Shift(dr, dv, drho, int(ncap), carry)
+
+
+def apply(P, s: Shift) -> None:
+    """Move the real fluid particles and Taylor-correct v (and rho if carried)."""
+    fl = P.real("kind") == 0
+    P.real("x")[fl] += s.dr[fl]
+    P.real("v")[fl] += s.dv[fl]
+    if s.carry_rho:
+        P.real("rho")[fl] += s.drho[fl]

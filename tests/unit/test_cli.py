@@ -1,0 +1,43 @@
+"""The command line: help, version, check on every shipped config, the generated reference."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from psph import __version__
+from psph.__main__ import main
+from psph.config import reference_text
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+
+
+def test_configs_exist():
+    assert CONFIGS, "configs/ must ship at least one scene"
+
+
+@pytest.mark.parametrize("cfg", CONFIGS, ids=[c.name for c in CONFIGS])
+def test_check_every_shipped_config(cfg, capsys):
+    assert main(["check", str(cfg), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "OK" in out and "particles:" in out and "bound by the" in out
+
+
+def test_reference_is_current():
+    ref = (ROOT / "docs" / "config_reference.yaml").read_text()
+    assert ref == reference_text(), "regenerate: python -m psph check --reference > docs/config_reference.yaml"
+
+
+def test_version_and_help():
+    r = subprocess.run([sys.executable, "-m", "psph", "--version"], capture_output=True, text=True)
+    assert r.returncode == 0 and __version__ in r.stdout
+    for sub in ([], ["check"], ["validate"]):
+        r = subprocess.run([sys.executable, "-m", "psph", *sub, "--help"], capture_output=True, text=True)
+        assert r.returncode == 0 and "usage" in r.stdout.lower(), r.stderr
+
+
+def test_check_writes_nothing(tmp_path):
+    before = set(Path.cwd().iterdir())
+    assert main(["check", str(ROOT / "configs" / "poiseuille.yaml"), "--quiet"]) == 0
+    assert set(Path.cwd().iterdir()) == before
