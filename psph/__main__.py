@@ -20,7 +20,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from . import __version__  # noqa: E402
 
-SUBCOMMANDS = ("run", "check", "validate")
+SUBCOMMANDS = ("run", "check", "validate", "bench")
 
 
 def _run_parser() -> argparse.ArgumentParser:
@@ -190,13 +190,17 @@ def main(argv=None) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         _run_parser().print_help()
         print("\ncommands:\n  run (default)  run a scene\n  check          validate a config\n"
-              "  validate       analytical validation cases")
+              "  validate       analytical validation cases\n  bench          throughput, time split, memory, 1 vs 2 ranks")
         return 0
     if argv[0] == "--version":
         print(f"psph {__version__}")
         return 0
     cmd = argv[0] if argv[0] in SUBCOMMANDS else "run"
     rest = argv[1:] if argv[0] in SUBCOMMANDS else argv
+    if cmd == "bench":
+        from .bench import main as bench_main
+
+        return bench_main(rest)
     return {"run": cmd_run, "check": cmd_check, "validate": cmd_validate}[cmd](rest)
 
 

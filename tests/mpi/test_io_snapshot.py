@@ -236,6 +236,7 @@ def test_xdmf_series_and_restart(shared_dir, layout):
                 assert (it.get("NumberType"), int(it.get("Precision"))) == number_type(d.dtype)
                 assert d.shape[0] == n
     assert not [q for q in os.listdir(shared_dir) if ".tmp" in q]
+    comm.barrier()  # everyone has read the old .xdmf before rank 0 rewrites it
 
     # restart at t = 0.5: the series is rebuilt from the files, the t = 1 entry dropped
     series2 = SnapshotSeries.from_directory(comm, xdmf, t_max=0.5)

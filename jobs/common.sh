@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Shared body of the batch scripts: run (or continue) a psph scene with a
+# wall-time budget, and resubmit the job while psph exits with code 75
+# ("checkpointed, not finished").  Sourced by slurm.sh and pbs.sh with:
+#   PSPH_LAUNCH   the MPI launcher line, e.g. "srun" or "mpiexec -n 64"
+#   PSPH_SUBMIT   the command that resubmits this job script
+#   PSPH_WALLTIME the wall-clock budget handed to psph (--walltime)
+# User settings (environment): PSPH_CONFIG, PSPH_OUT, PSPH_VENV, PSPH_EXTRA.
+set -uo pipefail
+
+config="${PSPH_CONFIG:?set PSPH_CONFIG to the scene YAML}"
+out="${PSPH_OUT:-runs/$(basename "$config" .yaml)}"
+venv="${PSPH_VENV:-.venv}"
+[[ -f "$venv/bin/activate" ]] && source "$venv/bin/activate"
+
+restart=()
+if compgen -G "$out/checkpoints/ckpt_*.h5" >/dev/null; then
+  restart=(--restart latest)
+fi
+echo "psph job: $config -> $out ${restart[*]:-(fresh start)} walltime ${PSPH_WALLTIME}"
+
+# Forward the scheduler's warning signal to the MPI job; psph checkpoints at
+# the next step boundary and exits 75.
+child=0
+trap '[[ $child -ne 0 ]] && kill -USR1 $child 2>/dev/null' USR1 TERM
+# shellcheck disable=SC2086
+$PSPH_LAUNCH python -m psph "$config" --out "$out" "${restart[@]}" --walltime "$PSPH_WALLTIME" ${PSPH_EXTRA:-} &
+child=$!
+wait $child; rc=$?
+# `wait` returns early (>128) when a trapped signal arrives: wait again.
+while [[ $rc -gt 128 ]] && kill -0 $child 2>/dev/null; do wait $child; rc=$?; done
+
+case $rc in
+  0)  echo "psph job: run complete" ;;
+  75) echo "psph job: checkpointed before the time limit; resubmitting"
+      $PSPH_SUBMIT || { echo "psph job: resubmission failed" >&2; exit 1; } ;;
+  *)  echo "psph job: psph failed with exit code $rc (2 input, 3 unstable); not resubmitting" >&2 ;;
+esac
+exit $rc

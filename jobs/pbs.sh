@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+#PBS -N psph
+#PBS -l select=1:ncpus=32:mpiprocs=32
+#PBS -l walltime=04:00:00
+#PBS -j oe
+# Long psph runs on PBS Pro / Torque that checkpoint and resubmit themselves:
+#   qsub -v PSPH_CONFIG=configs/<scene>.yaml jobs/pbs.sh
+# PBS sends SIGTERM at the limit (too late to checkpoint), so psph gets a
+# wall-time budget 5 minutes short of the requested walltime.
+cd "${PBS_O_WORKDIR:-$PWD}"
+nranks=$(wc -l < "${PBS_NODEFILE:-/dev/null}" 2>/dev/null || echo 0)
+[[ "$nranks" -gt 0 ]] || nranks=${PSPH_NRANKS:-2}
+export PSPH_LAUNCH="${PSPH_LAUNCH:-mpiexec -n $nranks}"
+export PSPH_WALLTIME="${PSPH_WALLTIME:-3h55m}"
+export PSPH_SUBMIT="${PSPH_SUBMIT:-qsub -v PSPH_CONFIG=$PSPH_CONFIG,PSPH_OUT=${PSPH_OUT:-},PSPH_VENV=${PSPH_VENV:-.venv} jobs/pbs.sh}"
+source jobs/common.sh

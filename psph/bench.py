@@ -1,0 +1,157 @@
+"""`python -m psph bench`: throughput, time split, memory, scaling, compile time.
+
+The parent process launches one worker per (case, rank count) under mpirun,
+all in the same invocation so that ratios (2 ranks / 1 rank) are measured on
+the same machine state.  Each worker builds the scene, runs a few warm-up
+steps (Numba compile or cache load), then times a fixed number of steps and
+prints one JSON line.
+
+Cases (single-phase WCSPH, periodic boxes, Wendland C2, h = 1.3 dx):
+    2d    Taylor-Green vortex, 224 x 224 = 50,176 particles
+    3d    3D Taylor-Green-type vortex, 37^3 = 50,653 particles
+    3d200 the same at 59^3 = 205,379 particles (scaling case)
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import time
+
+CASES = {
+    "2d": {"dim": 2, "n": 224},
+    "3d": {"dim": 3, "n": 37},
+    "3d200": {"dim": 3, "n": 59},
+}
+
+
+def case_config(name: str) -> dict:
+    c = CASES[name]
+    n, dim = c["n"], c["dim"]
+    dx = 1.0 / n
+    if dim == 2:
+        vel = ["-cos(2*pi*x)*sin(2*pi*y)", "sin(2*pi*x)*cos(2*pi*y)"]
+    else:
+        vel = ["sin(2*pi*x)*cos(2*pi*y)*cos(2*pi*z)", "-cos(2*pi*x)*sin(2*pi*y)*cos(2*pi*z)", "0"]
+    return {
+        "name": f"bench_{name}", "dim": dim,
+        "domain": {"lo": [0.0] * dim, "hi": [1.0] * dim, "periodic": [True] * dim},
+        "resolution": {"dx": dx, "h_factor": 1.3, "kernel": "wendland_c2"},
+        "phases": {"fluid": {"rho0": 1.0, "mu": 0.01}},
+        "eos": {"sound_speed": 10.0},
+        "fluid": [{"shape": {"all": True}, "phase": "fluid", "velocity": vel}],
+        "time": {"end": 1e9},
+    }
+
+
+def worker(name: str, steps: int, warmup: int) -> dict:
+    from .config import validate
+    from .parallel.comm import world
+    from .simulation import Simulation
+
+    comm = world()
+    t0 = time.perf_counter()
+    cfg = validate(case_config(name))
+    sim = Simulation(cfg, comm)
+    t_setup = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    sim.advance(1e9)  # first step: compile or load the Numba cache
+    t_first = time.perf_counter() - t1
+    for _ in range(max(warmup - 1, 0)):
+        sim.advance(1e9)
+    sim.solver.timers.clear()
+    sim.solver.halo.reset_counters()
+    comm.barrier()
+    t2 = time.perf_counter()
+    for _ in range(steps):
+        sim.advance(1e9)
+    comm.barrier()
+    wall = time.perf_counter() - t2
+    n = sim.n_global()
+    timers = {k: comm.max(v) for k, v in sorted(sim.solver.timers.items())}
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # bytes (Linux: kB)
+    rss_tot = comm.sum(rss)
+    return {
+        "case": name, "ranks": comm.size, "particles": n, "steps": steps, "wall_time_s": wall,
+        "particle_steps_per_s": n * steps / wall,
+        "particle_steps_per_s_per_core": n * steps / wall / comm.size,
+        "time_split_s": timers, "comm_fraction": timers.get("halo", 0.0) / wall if wall else 0.0,
+        "migrate_fraction": timers.get("migrate", 0.0) / wall if wall else 0.0,
+        "setup_s": t_setup, "first_step_s": t_first,
+        "peak_rss_bytes_total": rss_tot, "peak_rss_bytes_per_particle": rss_tot / n,
+        "field_bytes_per_particle": sim.P.nbytes_per_particle(),
+        "halo_bytes_sent": comm.sum(sim.solver.halo.bytes_sent),
+    }
+
+
+def _launch(name: str, ranks: int, steps: int, warmup: int, env: dict) -> dict:
+    cmd = [sys.executable, "-m", "psph.bench", "--worker", name, "--steps", str(steps), "--warmup", str(warmup)]
+    if ranks > 1 or shutil.which("mpirun"):
+        cmd = ["mpirun", "-n", str(ranks)] + cmd
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if r.returncode != 0:
+        raise RuntimeError(f"bench worker {name} on {ranks} rank(s) failed:\n{r.stderr[-3000:]}")
+    lines = [ln for ln in r.stdout.splitlines() if ln.startswith("{")]
+    return json.loads(lines[-1])
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m psph bench", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--cases", default="2d,3d", help="comma-separated from: " + ", ".join(CASES))
+    p.add_argument("--ranks", default="1,2", help="rank counts to compare, e.g. 1,2")
+    p.add_argument("--steps", type=int, default=20, help="timed steps per run")
+    p.add_argument("--warmup", type=int, default=2, help="untimed steps first (compile/cache load)")
+    p.add_argument("--json", metavar="FILE", help="write all results as JSON")
+    p.add_argument("--cold", action="store_true", help="also measure a cold Numba start (empty cache dir)")
+    p.add_argument("--worker", help=argparse.SUPPRESS)
+    a = p.parse_args(argv)
+    if a.worker:
+        res = worker(a.worker, a.steps, a.warmup)
+        from .parallel.comm import world
+
+        if world().rank == 0:
+            print(json.dumps(res), flush=True)
+        return 0
+    cases = [c.strip() for c in a.cases.split(",") if c.strip()]
+    bad = [c for c in cases if c not in CASES]
+    if bad:
+        print(f"psph bench: error: unknown case(s) {', '.join(bad)}; choose from {', '.join(CASES)}", file=sys.stderr)
+        return 2
+    ranks = [int(r) for r in a.ranks.split(",")]
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    results = []
+    for c in cases:
+        if a.cold:
+            import tempfile
+
+            with tempfile.TemporaryDirectory() as d:
+                r = _launch(c, 1, 1, 1, {**env, "NUMBA_CACHE_DIR": d})
+                print(f"{c}: cold start (compile) first step {r['first_step_s']:.1f} s", flush=True)
+                r["cold"] = True
+                results.append(r)
+        base = None
+        for k in ranks:
+            r = _launch(c, k, a.steps, a.warmup, env)
+            results.append(r)
+            if k == ranks[0]:
+                base = r
+            sp = base["wall_time_s"] / r["wall_time_s"] * (r["steps"] / base["steps"]) if base else 1.0
+            split = ", ".join(f"{n} {100 * v / r['wall_time_s']:.0f}%" for n, v in r["time_split_s"].items())
+            print(f"{c}: {r['particles']} particles, {k} rank(s): {r['particle_steps_per_s']:.3g} particle-steps/s "
+                  f"({r['particle_steps_per_s_per_core']:.3g} per core), speed-up {sp:.2f}x over {ranks[0]} rank(s); "
+                  f"warm first step {r['first_step_s']:.2f} s; memory {r['peak_rss_bytes_per_particle']:.0f} B/particle "
+                  f"(fields {r['field_bytes_per_particle']} B); halo {100 * r['comm_fraction']:.1f}% of step time; "
+                  f"split: {split}", flush=True)
+    if a.json:
+        with open(a.json, "w") as fh:
+            json.dump(results, fh, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
