@@ -35,6 +35,8 @@ def _run_parser() -> argparse.ArgumentParser:
     p.add_argument("--end-time", type=float, metavar="T", help="end time in s (overrides time.end)")
     p.add_argument("--walltime", metavar="SECONDS|90m|2h|HH:MM:SS",
                    help="wall-clock budget: checkpoint and exit 75 before it runs out")
+    p.add_argument("--overwrite", action="store_true",
+                   help="start afresh in an output folder that holds an earlier run (deletes its snapshots and checkpoints)")
     p.add_argument("--verbose-ranks", action="store_true", help="log from every rank, not just rank 0")
     p.add_argument("--version", action="version", version=f"psph {__version__}")
     return p
@@ -94,7 +96,8 @@ def cmd_run(argv) -> int:
         if args.max_steps is not None and args.max_steps < 0:
             raise InputError(f"--max-steps must be >= 0, got {args.max_steps}")
         runner = Runner(cfg, comm, out_dir=args.out, restart=args.restart, max_steps=args.max_steps,
-                        end_time=args.end_time, walltime=walltime, source=args.config)
+                        end_time=args.end_time, walltime=walltime, source=args.config,
+                        overwrite=args.overwrite)
         return runner.run()
     except (ConfigError, InputError) as e:
         return _fail(comm, logger, str(e), EXIT_INPUT)

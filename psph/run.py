@@ -77,7 +77,7 @@ def parse_walltime(text: str | None) -> float | None:
 class Runner:
     def __init__(self, cfg: dict, comm, out_dir: str | None = None, restart: str | None = None,
                  max_steps: int | None = None, end_time: float | None = None, walltime: float | None = None,
-                 source: str | None = None):
+                 source: str | None = None, overwrite: bool = False):
         from .io.snapshot import check_writable
 
         self.cfg = cfg
@@ -100,8 +100,18 @@ class Runner:
         unknown = [f for f in cfg["output"]["fields"] if f not in known]
         if unknown:
             raise ConfigError("output.fields", f"unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
-        check_writable(comm, self.out)  # OutputError on every rank; nothing written yet
         self.ckpt_dir = self.out / "checkpoints"
+        old = sorted(self.out.glob("snap_*.h5")) + sorted(self.ckpt_dir.glob("ckpt_*.h5"))
+        if old and not restart and not overwrite:
+            raise InputError(f"output folder {self.out} already holds a run ({len(old)} snapshot/checkpoint files): "
+                             f"continue it with --restart latest, or choose another --out, or pass --overwrite")
+        check_writable(comm, self.out)  # OutputError on every rank; nothing written yet
+        if old and overwrite and not restart:
+            comm.barrier()
+            if comm.rank == 0:
+                for f in old + [self.out / "particles.xdmf", self.out / "diagnostics.csv"]:
+                    f.unlink(missing_ok=True)
+            comm.barrier()
         self.phash = physics_hash(cfg)
 
     # ------------------------------------------------------------------ setup

@@ -145,3 +145,15 @@ def test_unknown_output_field(tmp_path, capsys):
     assert main([str(cfg), "--out", str(tmp_path / "o"), "--max-steps", "1"]) == 2
     assert "'output.fields'" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_existing_run_is_not_overwritten(tmp_path, capsys):
+    cfg = _write(tmp_path, GOOD)
+    out = tmp_path / "o"
+    assert main([str(cfg), "--out", str(out), "--max-steps", "2"]) == 0
+    first = (out / "snap_00000.h5").read_bytes()
+    assert main([str(cfg), "--out", str(out), "--max-steps", "2"]) == 2
+    assert "--restart latest" in capsys.readouterr().err
+    assert (out / "snap_00000.h5").read_bytes() == first, "earlier output must be kept"
+    assert main([str(cfg), "--out", str(out), "--max-steps", "3", "--overwrite"]) == 0
+    assert not (out / "checkpoints" / "ckpt_000000002.h5").exists()
