@@ -11,7 +11,7 @@ domain:   # the box; wall layers are added outside it
 resolution:   # spatial resolution
   dx:   # [required] [m] initial particle spacing (> 0)
   h_factor: 1.3   # [-] smoothing length h = h_factor * dx (> 0)
-  kernel: wendland_c2   # [-] smoothing kernel (support 2h) (one of: cubic_spline, wendland_c2)
+  kernel: cubic_spline   # [-] smoothing kernel (support 2h); see docs/model.md for the accuracy of each h_factor (one of: cubic_spline, wendland_c2)
 phases:   # fluid phases by name (a mapping: name -> entry)
   <name>:
     rho0:   # [required] [kg/m^3] reference density (> 0)
@@ -24,6 +24,7 @@ eos:   # weakly compressible equation of state p = B((rho/rho0)^gamma - 1) + p_b
   background_pressure: 0.0   # [Pa] added to the EOS pressure
 density:   # density evaluation
   method: summation   # [-] summation: rho_i = m_i sum_j W_ij (number density, Hu & Adams 2006); continuity: d rho/dt from the velocity divergence (free surfaces) (one of: summation, continuity)
+  diffusion: 0.1   # [-] delta of the delta-SPH density diffusion (continuity only; Fourtakas et al. 2019 hydrostatic form); 0: off (>= 0; <= 1)
 viscosity:   # viscous stress: physical (Morris 1997 form) always, artificial optional
   artificial_alpha: 0.0   # [-] Monaghan artificial viscosity alpha (Eq. 7); 0: off (>= 0)
 body_force: null   # [m/s^2] body force per unit mass, gravity included (default 0) (may be null)

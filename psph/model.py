@@ -31,6 +31,7 @@ class Model:
     c: np.ndarray  # per-phase sound speed at rho0
     body_force: np.ndarray
     density_method: str
+    density_diffusion: float  # delta (continuity only)
     alpha: float  # artificial viscosity
     cfl: float
     viscous_factor: float
@@ -50,6 +51,11 @@ class Model:
     @property
     def c_max(self) -> float:
         return float(self.c.max())
+
+    @property
+    def c0(self) -> float:
+        """Sound speed of the densest phase (the reference of the EOS)."""
+        return float(self.c[np.argmax(self.rho0)])
 
     @property
     def nu_max(self) -> float:
@@ -122,6 +128,7 @@ def build_model(cfg: dict) -> Model:
         c=c,
         body_force=g,
         density_method=cfg["density"]["method"],
+        density_diffusion=cfg["density"]["diffusion"] if cfg["density"]["method"] == "continuity" else 0.0,
         alpha=cfg["viscosity"]["artificial_alpha"],
         cfl=t["cfl"],
         viscous_factor=t["viscous_factor"],

@@ -64,8 +64,8 @@ SCHEMA = Section(
             {
                 "dx": Key("float", unit="m", gt=0, doc="initial particle spacing"),
                 "h_factor": Key("float", default=1.3, gt=0, doc="smoothing length h = h_factor * dx"),
-                "kernel": Key("choice", default="wendland_c2", choices=("cubic_spline", "wendland_c2"),
-                              doc="smoothing kernel (support 2h)"),
+                "kernel": Key("choice", default="cubic_spline", choices=("cubic_spline", "wendland_c2"),
+                              doc="smoothing kernel (support 2h); see docs/model.md for the accuracy of each h_factor"),
             },
             doc="spatial resolution",
             optional=False,
@@ -88,6 +88,9 @@ SCHEMA = Section(
                 "method": Key("choice", default="summation", choices=("summation", "continuity"),
                               doc="summation: rho_i = m_i sum_j W_ij (number density, Hu & Adams 2006); "
                                   "continuity: d rho/dt from the velocity divergence (free surfaces)"),
+                "diffusion": Key("float", default=0.1, min=0, max=1,
+                                 doc="delta of the delta-SPH density diffusion (continuity only; "
+                                     "Fourtakas et al. 2019 hydrostatic form); 0: off"),
             },
             doc="density evaluation",
         ),

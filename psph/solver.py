@@ -138,5 +138,9 @@ class Solver:
         if drho is not None:
             density.continuity(n_real, self.offsets, self.nbr, f, A["x"], A["v"], A["vwall"], A["kind"],
                                A["rho"], A["vol"], m.dim, drho)
+            if m.density_diffusion > 0.0:
+                density.diffusion(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["phase"], A["rho"],
+                                  A["vol"], m.rho0, m.body_force, m.B, m.gamma,
+                                  m.density_diffusion * m.h * m.c0, m.dim, drho)
         self.timers.add("momentum", time.perf_counter() - t2)
         return float(np.sqrt(amax2))

@@ -44,3 +44,37 @@ def continuity(n_query, offsets, nbr, f, x, v, vwall, kind, rho, vol, dim, drho_
                 dot += (v[i, d] - vj) * (x[i, d] - x[j, d])
             acc += vol[j] * dot * fk
         drho_out[i] = rho[i] * acc
+
+
+@njit(cache=True, fastmath=False)
+def diffusion(n_query, offsets, nbr, f, x, kind, phase, rho, vol, rho0, g, B, gamma, delta_h_c, dim, drho_out):
+    """delta-SPH density diffusion with the hydrostatic correction of Fourtakas et al.
+    (2019, Comput. Fluids 190), added to d rho/dt of the continuity equation:
+
+        D_i = 2 delta h c0 sum_j V_j (rho_j - rho_i - rho^H_ji) x_ji . grad_i W_ij / r_ij^2
+            = -2 delta h c0 sum_j V_j (rho_j - rho_i - rho^H_ji) F_ij
+        rho^H_ji = rho0 [(1 + rho0 g . (x_j - x_i) / B)^(1/gamma) - 1]
+
+    It damps the high-frequency pressure noise of weakly compressible SPH; the
+    hydrostatic part keeps it from driving a flow in a column at rest.  Only
+    fluid pairs of the same phase are coupled (no diffusion across walls or
+    across an interface).
+    """
+    inv_g = 1.0 / gamma
+    for i in range(n_query):
+        if kind[i] != 0:
+            continue
+        r0 = rho0[phase[i]]
+        acc = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            fk = f[k]
+            if fk == 0.0 or kind[j] != 0 or phase[j] != phase[i]:
+                continue
+            gz = 0.0
+            for d in range(dim):
+                gz += g[d] * (x[j, d] - x[i, d])
+            arg = 1.0 + r0 * gz / B
+            rh = r0 * (arg ** inv_g - 1.0) if arg > 0.0 else -r0
+            acc += vol[j] * (rho[j] - rho[i] - rh) * fk
+        drho_out[i] += -2.0 * delta_h_c * acc

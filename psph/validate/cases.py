@@ -55,12 +55,12 @@ def _channel(N, opts, moving_top: float | None):
         "name": "couette" if moving_top is not None else "poiseuille",
         "dim": 2,
         "domain": {"lo": [0.0, 0.0], "hi": [nx * dx, L], "periodic": [True, False]},
-        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 1.3)), "kernel": opts.get("kernel", "wendland_c2")},
+        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 2.0)), "kernel": opts.get("kernel", "wendland_c2")},
         "phases": {"water": {"rho0": rho, "mu": nu * rho}},
         "eos": {"velocity_scale": 2.5e-5, "mach": 0.1},
         "fluid": [{"shape": {"all": True}, "phase": "water"}],
         "walls": [{"faces": ["y-"]}, {"faces": ["y+"], "velocity": [moving_top or 0.0, 0.0]}],
-        "time": {"end": float(opts.get("end", 0.5 if moving_top is None else 0.5))},
+        "time": {"end": float(opts.get("end", 1.0))},
     }
     if moving_top is None:
         cfg["body_force"] = [2e-4, 0.0]
@@ -143,7 +143,7 @@ def _hydro_build(N, opts):
         "dim": 2,
         "params": {"H": H, "g": g, "rho": 1000.0},
         "domain": {"lo": [0.0, 0.0], "hi": [W, 1.5 * H]},
-        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 1.3)), "kernel": opts.get("kernel", "wendland_c2")},
+        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 1.3)), "kernel": opts.get("kernel", "cubic_spline")},
         "phases": {"water": {"rho0": 1000.0, "mu": float(opts.get("mu", 1e-3))}},
         "eos": {"velocity_scale": math.sqrt(2 * g * H), "mach": 0.1},
         "density": {"method": "continuity"},

@@ -34,3 +34,12 @@ def test_result_json_form(comm):
                 "particle_steps_per_s", "metrics", "reference"):
         assert key in r
     assert r["steps"] > 0 and r["particle_steps_per_s"] > 0
+
+
+def test_hydrostatic_tank_20000_steps(comm):
+    r = run_case("hydrostatic", 10, comm, {"steps": 20000})
+    m = r["metrics"]
+    assert r["steps"] == 20000
+    # measured 0.0149 (0.0081 at N = 20): the target is 2 % of rho g H
+    assert m["pressure_error"] < 0.02, m
+    assert m["wall_crossings"] == 0
