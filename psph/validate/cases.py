@@ -95,6 +95,7 @@ def _tg_build(N, opts):
         "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 1.3)), "kernel": opts.get("kernel", "wendland_c2")},
         "phases": {"fluid": {"rho0": 1.0, "mu": U * 1.0 / Re}},
         "eos": {"sound_speed": 10.0 * U, "background_pressure": float(opts.get("background_pressure", 0.0))},
+        "density": {"method": opts.get("density", "summation")},
         "fluid": [{
             "shape": {"all": True}, "phase": "fluid",
             "velocity": ["-U*cos(2*pi*x)*sin(2*pi*y)", "U*sin(2*pi*x)*cos(2*pi*y)"],

@@ -50,3 +50,17 @@ def test_same_state_on_any_rank_count(runs, n):
     assert dx < 1e-10 and dv < 1e-10 and drho < 1e-10, (dx, dv, drho)
     # and the flow really moved (the comparison is not of two resting states)
     assert np.abs(a["v"]).max() > 0.01
+
+
+def test_too_many_ranks_for_the_domain(tmp_path, root):
+    """A domain too small for the rank count is a clear input error, not a hang."""
+    from .test_config_errors import GOOD
+
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(GOOD)
+    cmd = ["mpirun", "-n", "4", sys.executable, "-m", "psph", str(cfg), "--out", str(tmp_path / "o"),
+           "--set", "parallel.axis=0", "--max-steps", "2"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2, r.stderr[-2000:]
+    assert "too small for 4 ranks" in r.stderr or "narrower than the interaction radius" in r.stderr
+    assert not list((tmp_path / "o").glob("snap_*.h5"))
