@@ -88,6 +88,53 @@ def worker(name: str, steps: int, warmup: int) -> dict:
     }
 
 
+def io_worker(n_total: int, directory: str) -> dict:
+    """Write a snapshot and a checkpoint of n_total 3D particles; time them."""
+    import numpy as np
+
+    from .io.checkpoint import write_checkpoint
+    from .io.snapshot import write_snapshot
+    from .parallel.comm import world
+    from .scene import make_particles
+
+    comm = world()
+    n = n_total // comm.size + (1 if comm.rank < n_total % comm.size else 0)
+    P = make_particles(3)
+    rng = np.random.default_rng(comm.rank)
+    start = comm.exscan_int(n)
+    P.add_real({"gid": np.arange(start, start + n), "x": rng.random((n, 3)), "v": rng.random((n, 3)),
+                "rho": rng.random(n), "p": rng.random(n), "m": rng.random(n)}, n)
+    fields = ["gid", "x", "v", "rho", "p", "kind", "phase"]
+    snap_bytes = comm.sum(sum(P.real(f).nbytes for f in fields))
+    ckpt_bytes = comm.sum(sum(P.real(f).nbytes for f in P.field_names()))
+    out = {}
+    for rep in range(2):  # the first write also creates the file system's metadata
+        comm.barrier()
+        t0 = time.perf_counter()
+        write_snapshot(comm, os.path.join(directory, f"snap_{rep}.h5"), P, fields, {"time": 0.0})
+        comm.barrier()
+        t1 = time.perf_counter()
+        write_checkpoint(comm, os.path.join(directory, "ck"), rep, P, {"t": 0.0}, keep=1)
+        comm.barrier()
+        t2 = time.perf_counter()
+        out = {"snapshot_s": t1 - t0, "checkpoint_s": t2 - t1}
+    return {"case": "io", "ranks": comm.size, "particles": n_total, "snapshot_bytes": snap_bytes,
+            "checkpoint_bytes": ckpt_bytes, **out,
+            "snapshot_MB_per_s": snap_bytes / out["snapshot_s"] / 1e6,
+            "checkpoint_MB_per_s": ckpt_bytes / out["checkpoint_s"] / 1e6}
+
+
+def dd_speed(directory: str, mbytes: int = 512) -> float:
+    """Raw sequential write speed of the disk (MB/s) by dd with a final fsync."""
+    path = os.path.join(directory, "dd.bin")
+    t0 = time.perf_counter()
+    subprocess.run(["dd", "if=/dev/zero", f"of={path}", "bs=1M", f"count={mbytes}", "conv=fsync"],
+                   capture_output=True, check=True)
+    dt = time.perf_counter() - t0
+    os.unlink(path)
+    return mbytes * 1.048576 / dt
+
+
 def _launch(name: str, ranks: int, steps: int, warmup: int, env: dict) -> dict:
     cmd = [sys.executable, "-m", "psph.bench", "--worker", name, "--steps", str(steps), "--warmup", str(warmup)]
     if ranks > 1 or shutil.which("mpirun"):
@@ -108,8 +155,46 @@ def main(argv=None) -> int:
     p.add_argument("--warmup", type=int, default=2, help="untimed steps first (compile/cache load)")
     p.add_argument("--json", metavar="FILE", help="write all results as JSON")
     p.add_argument("--cold", action="store_true", help="also measure a cold Numba start (empty cache dir)")
+    p.add_argument("--io", action="store_true",
+                   help="instead: snapshot and checkpoint write throughput against dd, 1M particles")
+    p.add_argument("--io-particles", type=int, default=1_000_000)
+    p.add_argument("--dir", default=None, help="folder for the I/O test files (default: a temporary folder in .)")
     p.add_argument("--worker", help=argparse.SUPPRESS)
     a = p.parse_args(argv)
+    if a.worker == "io":
+        res = io_worker(a.io_particles, a.dir)
+        from .parallel.comm import world
+
+        if world().rank == 0:
+            print(json.dumps(res), flush=True)
+        return 0
+    if a.io:
+        import tempfile
+
+        env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+        results = []
+        with tempfile.TemporaryDirectory(dir=a.dir or ".") as d:
+            raw = dd_speed(d)
+            print(f"disk: dd sequential write with fsync {raw:.0f} MB/s", flush=True)
+            for k in [int(r) for r in a.ranks.split(",")]:
+                cmd = ["mpirun", "-n", str(k), sys.executable, "-m", "psph.bench", "--worker", "io",
+                       "--io-particles", str(a.io_particles), "--dir", d]
+                r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+                if r.returncode:
+                    print(r.stderr[-3000:], file=sys.stderr)
+                    return 1
+                res = json.loads([ln for ln in r.stdout.splitlines() if ln.startswith("{")][-1])
+                res["dd_MB_per_s"] = raw
+                results.append(res)
+                print(f"io {k} rank(s), {res['particles']} particles: snapshot {res['snapshot_bytes'] / 1e6:.0f} MB "
+                      f"in {res['snapshot_s']:.2f} s ({res['snapshot_MB_per_s']:.0f} MB/s, "
+                      f"{res['snapshot_MB_per_s'] / raw:.2f} of dd); checkpoint {res['checkpoint_bytes'] / 1e6:.0f} MB "
+                      f"in {res['checkpoint_s']:.2f} s ({res['checkpoint_MB_per_s']:.0f} MB/s, "
+                      f"{res['checkpoint_MB_per_s'] / raw:.2f} of dd)", flush=True)
+        if a.json:
+            with open(a.json, "w") as fh:
+                json.dump(results, fh, indent=2)
+        return 0
     if a.worker:
         res = worker(a.worker, a.steps, a.warmup)
         from .parallel.comm import world

@@ -1,0 +1,113 @@
+"""Particle shifting (psph/physics/shifting.py).
+
+CI size: the Taylor-Green pair at N = 30 (with / without the term) plus three
+small kernel checks; about half a minute on 2 cores, numba compilation included.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from psph.config import validate
+from psph.parallel.comm import world
+from psph.physics import shifting
+from psph.simulation import Simulation
+from psph.validate.cases import CASES, run_case
+
+
+def _sim(case: str, N: int, opts: dict, shifting_cfg: dict | None = None) -> Simulation:
+    raw = CASES[case].build(N, opts)
+    if shifting_cfg is not None:
+        raw["shifting"] = shifting_cfg
+    return Simulation(validate(raw, source=f"<test {case}>"), world())
+
+
+def _shift_now(sim: Simulation, dt: float = 1e-3, vmax: float = 1.0):
+    """The shift the integrator would apply, from the current state (no time step)."""
+    P, solver, m = sim.P, sim.solver, sim.model
+    solver.prepare(P)
+    a = np.zeros((P.n_real, m.dim))
+    drho = np.zeros(P.n_real) if m.density_method == "continuity" else None
+    solver.evaluate(P, a, drho)
+    s = shifting.compute(m, solver.offsets, solver.nbr, P, dt, vmax)
+    P.clear_ghosts()
+    U = m.shift_velocity if m.shift_velocity is not None else vmax
+    D = m.shift_coefficient * m.h * U * dt  # delta r = -D grad C
+    return s, D
+
+
+def test_zero_shift_on_periodic_lattice():
+    """Uniform concentration (perfect lattice, fully periodic box): no shift at all."""
+    sim = _sim("taylor_green", 16, {"shifting": True})
+    assert sim.model.shifting
+    s, D = _shift_now(sim)
+    h = sim.model.h
+    # |delta r| = D |grad C|; grad C vanishes by symmetry up to round-off.
+    assert np.abs(s.dr).max() <= 1e-12 * D / h
+    assert np.abs(s.dv).max() <= 1e-12
+    assert np.abs(s.drho).max() <= 1e-12
+
+
+def test_shift_restores_a_displaced_particle():
+    sim = _sim("taylor_green", 16, {"shifting": True})
+    dx = sim.model.dx
+    x = sim.P.real("x")
+    i = int(np.argmin(((x - 0.5) ** 2).sum(axis=1)))
+    x[i, 0] += 0.2 * dx
+    s, D = _shift_now(sim)
+    # pushed back towards its lattice site, and only it and its neighbours move
+    assert s.dr[i, 0] < 0 and abs(s.dr[i, 1]) < 1e-12 * dx
+    far = ((x - x[i]) ** 2).sum(axis=1) > (2 * sim.model.h + dx) ** 2
+    assert np.abs(s.dr[far]).max() <= 1e-12 * D / sim.model.h
+
+
+def test_no_shift_normal_to_free_surface():
+    """Hydrostatic tank at rest (free top, walls on three sides), perfect lattice."""
+    sim = _sim("hydrostatic", 10, {}, {"enabled": True, "velocity_scale": 1.0})
+    s, D = _shift_now(sim)
+    P = sim.P
+    fl = P.real("kind") == 0
+    y = P.real("x")[fl, 1]
+    dr = s.dr[fl]
+    top = y > y.max() - 0.5 * sim.model.dx
+    assert top.sum() >= 8
+    # the surface layer does not move normal to the surface
+    assert np.abs(dr[top, 1]).max() <= 1e-12 * D / sim.model.h
+    # next to the walls (full support with the wall particles) and deep inside: no shift
+    deep = y < y.max() - 2 * sim.model.h - 0.5 * sim.model.dx
+    assert np.abs(dr[deep]).max() <= 1e-9 * D / sim.model.h
+
+
+def test_conserves_particles_and_mass():
+    sim = _sim("taylor_green", 16, {"shifting": True})
+    P = sim.P
+    gid0 = np.sort(P.real("gid").copy())
+    m0 = sim.conserved()["mass"]
+    moved = 0.0
+    x_start = P.real("x").copy()
+    for _ in range(30):
+        sim.advance(1.0)
+    assert sim.n_global() == gid0.size
+    assert np.array_equal(np.sort(P.real("gid")), gid0)
+    assert sim.conserved()["mass"] == pytest.approx(m0, rel=1e-14)
+    x = P.real("x")
+    assert ((x >= 0.0) & (x <= 1.0)).all()
+    moved = np.abs(x - x_start).max()
+    assert moved > 0.0
+
+
+@pytest.fixture(scope="module")
+def tg30():
+    comm = world()
+    with_term = run_case("taylor_green", 30, comm, {})
+    without = run_case("taylor_green", 30, comm, {"shifting": False})
+    return with_term["metrics"], without["metrics"]
+
+
+def test_taylor_green_decay_with_shifting(tg30):
+    on, off = tg30
+    # measured (N = 30, T = 1): with 0.0XX, without 0.XX  -- see the report
+    assert on["decay_rate_error"] < 0.04
+    assert off["decay_rate_error"] > 0.3
+    assert on["decay_rate_error"] < 0.1 * off["decay_rate_error"]
+    assert on["l1_error"] < 0.5 * off["l1_error"]
