@@ -118,8 +118,9 @@ SCHEMA = Section(
                                doc="Fickian particle shifting after every step (Lind et al. 2012; Sun et al. 2017 "
                                    "delta+-SPH), with the Taylor correction of v (and of rho when carried); "
                                    "see psph/physics/shifting.py"),
-                "coefficient": Key("float", default=4.0, gt=0,
-                                   doc="A in delta r = -A h U dt grad C (A = 4: Sun et al.'s CFL Ma (2h)^2)"),
+                "coefficient": Key("float", default=6.0, gt=0,
+                                   doc="A in delta r = -A h U dt grad C (Lind et al.: A in [1, 6]; Sun et al.'s "
+                                       "CFL Ma (2h)^2 is A = 4; 6 is the Taylor-Green-validated value)"),
                 "max_shift": Key("float", default=0.1, gt=0, unit="dx",
                                  doc="cap on |delta r| per step, in units of the particle spacing dx"),
                 "velocity_scale": Key("float", default=None, nullable=True, unit="m/s", gt=0,

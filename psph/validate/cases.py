@@ -85,6 +85,14 @@ def _channel_measure(sim, history, opts, kind):
 
 
 def _tg_build(N, opts):
+    """Taylor-Green at N x N.  Defaults: the regularised configuration that meets
+    the 2 % decay-rate target at N = 100: delta+-SPH-like, i.e. particle shifting
+    (A = 6), continuity density with delta-SPH diffusion (delta = 0.1), Wendland
+    C2 at h = 2 dx, no background pressure.  Options: shifting (bool),
+    shift_coefficient, max_shift (dx), density ("continuity" | "summation"),
+    density_diffusion, kernel, h_factor, background_pressure, end.  The unregularised
+    standard WCSPH of the original case is {"shifting": False, "density":
+    "summation", "h_factor": 1.3}."""
     U, Re = 1.0, 100.0
     dx = 1.0 / N
     return {
@@ -92,17 +100,18 @@ def _tg_build(N, opts):
         "dim": 2,
         "params": {"U": U},
         "domain": {"lo": [0.0, 0.0], "hi": [1.0, 1.0], "periodic": [True, True]},
-        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 1.3)), "kernel": opts.get("kernel", "wendland_c2")},
+        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 2.0)), "kernel": opts.get("kernel", "wendland_c2")},
         "phases": {"fluid": {"rho0": 1.0, "mu": U * 1.0 / Re}},
         "eos": {"sound_speed": 10.0 * U, "background_pressure": float(opts.get("background_pressure", 0.0))},
-        "density": {"method": opts.get("density", "summation")},
+        "density": {"method": opts.get("density", "continuity"),
+                    "diffusion": float(opts.get("density_diffusion", 0.1))},
         "fluid": [{
             "shape": {"all": True}, "phase": "fluid",
             "velocity": ["-U*cos(2*pi*x)*sin(2*pi*y)", "U*sin(2*pi*x)*cos(2*pi*y)"],
             "pressure": "-0.25*U*U*(cos(4*pi*x) + cos(4*pi*y))",
         }],
-        "shifting": {"enabled": bool(opts.get("shifting", False)),
-                     "coefficient": float(opts.get("shift_coefficient", 4.0)),
+        "shifting": {"enabled": bool(opts.get("shifting", True)),
+                     "coefficient": float(opts.get("shift_coefficient", 6.0)),
                      "max_shift": float(opts.get("max_shift", 0.1))},
         "time": {"end": float(opts.get("end", 1.0))},
     }
