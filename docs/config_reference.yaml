@@ -27,6 +27,11 @@ density:   # density evaluation
   diffusion: 0.1   # [-] delta of the delta-SPH density diffusion (continuity only; Fourtakas et al. 2019 hydrostatic form); 0: off (>= 0; <= 1)
 viscosity:   # viscous stress: physical (Morris 1997 form) always, artificial optional
   artificial_alpha: 0.0   # [-] Monaghan artificial viscosity alpha (Eq. 7); 0: off (>= 0)
+interface:   # two-phase surface tension (psph/physics/csf.py)
+  model: none   # [-] surface tension between two phases; csf: sharp interface, colour = phase (basic SPH, Eq. 12-13, Morris 2000); none: nothing of it is built (one of: none, csf)
+  sigma: 0.0   # [N/m] surface tension coefficient (>= 0)
+  liquid: null   # [-] the phase of colour 1 (the other phase has colour 0) (may be null)
+  form: stress   # [-] stress: divergence of the capillary stress (momentum-conserving, Hu & Adams 2006); curvature: sigma kappa grad C (CSF, Adami et al. 2010 curvature) (one of: stress, curvature)
 body_force: null   # [m/s^2] body force per unit mass, gravity included (default 0) (may be null)
 fluid:   # fluid regions, filled on the lattice in order (a later block does not overwrite) (a list of entries)
   -
@@ -46,7 +51,7 @@ wall_repulsion:   # optional extra wall force
   strength: null   # [m^2/s^2] D of Eq. 10; null: 15 |g| dx as in the paper (or 15 c0^2 dx / L without gravity) (> 0; may be null)
 shifting:   # particle regularisation (off by default; for free-surface scenes check surface_threshold)
   enabled: false   # [-] Fickian particle shifting after every step (Lind et al. 2012; Sun et al. 2017 delta+-SPH), with the Taylor correction of v (and of rho when carried); see psph/physics/shifting.py
-  coefficient: 4.0   # [-] A in delta r = -A h U dt grad C (A = 4: Sun et al.'s CFL Ma (2h)^2) (> 0)
+  coefficient: 6.0   # [-] A in delta r = -A h U dt grad C (Lind et al.: A in [1, 6]; Sun et al.'s CFL Ma (2h)^2 is A = 4; 6 is the Taylor-Green-validated value) (> 0)
   max_shift: 0.1   # [dx] cap on |delta r| per step, in units of the particle spacing dx (> 0)
   velocity_scale: null   # [m/s] U in the shifting coefficient; null: the current maximum fluid speed (> 0; may be null)
   surface_threshold: 0.95   # [-] fluid particles whose Shepard sum sum_j V_j W_ij is below this are taken as near a free surface and shifted tangentially only (1 inside the fluid, ~0.5 on the surface); walls count as support (>= 0; <= 1)

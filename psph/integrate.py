@@ -13,6 +13,7 @@ Time-step limits (DESIGN.md §4), the minimum is taken and its name reported:
     acoustic  cfl h / (c_max + |v|_max)          (Eq. 11 without the viscous part)
     viscous   f_v h^2 / nu_max
     force     f_a sqrt(h / |a|_max)
+    capillary 0.25 sqrt(rho_mean h^3 / (2 pi sigma))  (only with interface.model != none)
     dt_max    from the config
 Wall particles move with their prescribed velocity.
 """
@@ -34,6 +35,8 @@ def time_step(model: Model, vmax: float, amax: float) -> tuple[float, str]:
         "force": model.force_factor * math.sqrt(model.h / amax) if amax > 0 else math.inf,
         "dt_max": model.dt_max,
     }
+    if model.interface != "none":  # Brackbill et al. (1992) capillary-wave limit (DESIGN.md §4)
+        limits["capillary"] = 0.25 * math.sqrt(model.rho_mean * model.h ** 3 / (2.0 * math.pi * model.sigma))
     name = min(limits, key=limits.get)
     return limits[name], name
 
@@ -92,6 +95,9 @@ class MidpointIntegrator:
         # current, same neighbour list: no extra halo refresh), applied after the update.
         shift = shifting.compute(model, solver.offsets, solver.nbr, P, dt, vmax) if model.shifting else None
 
+        # Re-fetch the views: a neighbour-list rebuild in refresh_positions may
+        # have grown (reallocated) the particle arrays.
+        x, v, rho = P.real("x"), P.real("v"), P.real("rho")
         x[:] = x0
         x[fluid] += dt * vhalf[fluid]
         v[fluid] = v0[fluid] + dt * a[fluid]

@@ -47,6 +47,12 @@ class Model:
     shift_max: float = 0.0  # (m) cap on |delta r| per step
     shift_velocity: float | None = None  # (m/s) U; None: the current max fluid speed
     shift_surface_threshold: float = 0.0  # Shepard sum below which only tangential shift
+    # Surface tension (psph.physics.csf); resolved only when interface.model != none.
+    interface: str = "none"  # none | csf
+    interface_form: str = ""  # stress | curvature
+    sigma: float = 0.0  # (N/m)
+    liquid: int = -1  # index of the phase of colour 1
+    rho_mean: float = 0.0  # mean of the two phases' rho0, for the capillary time-step limit
 
     @property
     def c_max(self) -> float:
@@ -69,6 +75,8 @@ class Model:
         return (
             f"{self.dim}D, dx {self.dx:g} m, h {self.h:g} m ({self.kernel}, support {self.support:g} m), "
             f"EOS B {self.B:.4g} Pa gamma {self.gamma:g}, density {self.density_method}; phases: {ph}"
+            + (f"; surface tension {self.interface} ({self.interface_form} form), sigma {self.sigma:g} N/m, "
+               f"colour 1: {self.phase_names[self.liquid]}" if self.interface != "none" else "")
         )
 
 
@@ -102,6 +110,11 @@ def build_model(cfg: dict) -> Model:
         strength = 15.0 * gnorm * dx if gnorm > 0 else 15.0 * c0 * c0 * dx / float(
             np.min(np.asarray(cfg["domain"]["hi"]) - np.asarray(cfg["domain"]["lo"]))
         )
+    itf_cfg = cfg.get("interface") or {}
+    itf = {}
+    if itf_cfg.get("model", "none") != "none":
+        itf = dict(interface=itf_cfg["model"], interface_form=itf_cfg["form"], sigma=float(itf_cfg["sigma"]),
+                   liquid=names.index(itf_cfg["liquid"]), rho_mean=float(rho0.mean()))
     sh = cfg.get("shifting") or {}
     shift = {}
     if sh.get("enabled", False):
@@ -139,4 +152,5 @@ def build_model(cfg: dict) -> Model:
         lj_strength=float(strength or 0.0),
         params=dict(cfg["params"]),
         **shift,
+        **itf,
     )

@@ -38,6 +38,8 @@ class InputError(ValueError):
 
 def physics_hash(cfg: dict) -> str:
     sub = {k: cfg[k] for k in PHYSICS_KEYS}
+    if cfg.get("interface", {}).get("model", "none") != "none":  # (absent: earlier hashes stay valid)
+        sub["interface"] = cfg["interface"]
     return hashlib.sha256(json.dumps(sub, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -93,10 +95,10 @@ class Runner:
         self.restart = restart
         self.wall0 = time.perf_counter()
         self.stop = StopFlag()
-        from .scene import CORE_EXTRA
+        from .scene import CORE_EXTRA, INTERFACE_FIELDS
         from .state import CORE_FIELDS
 
-        known = {f.name for f in CORE_FIELDS + CORE_EXTRA}
+        known = {f.name for f in CORE_FIELDS + CORE_EXTRA + INTERFACE_FIELDS}
         unknown = [f for f in cfg["output"]["fields"] if f not in known]
         if unknown:
             raise ConfigError("output.fields", f"unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")

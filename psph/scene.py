@@ -32,6 +32,17 @@ CORE_EXTRA = (
     FieldSpec("slip", np.dtype(np.int8), 0, "", "walls: 1 free slip, 0 no slip"),
 )
 
+# Fields of the sharp-interface surface tension (interface.model: csf) only.
+INTERFACE_FIELDS = (
+    FieldSpec("C", np.dtype(np.float64), 0, "", "colour: 1 in interface.liquid, 0 in the other phase"),
+    FieldSpec("cn", np.dtype(np.float64), VECTOR, "1/m", "colour gradient (interface normal, psph/physics/csf.py)"),
+)
+
+
+def model_fields(model: Model) -> tuple:
+    """Fields the scene's optional terms need beyond the core ones."""
+    return INTERFACE_FIELDS if model.interface != "none" else ()
+
 
 @dataclass
 class SceneParticles:
@@ -176,6 +187,9 @@ def generate(cfg: dict, model: Model) -> SceneParticles:
     wall_phase = model.phase_names.index(cfg["fluid"][0]["phase"])
     phase = np.concatenate([fphase, np.full(nw, wall_phase, dtype=np.int8)])
     data["phase"] = phase
+    if model.interface != "none":
+        # Walls carry the ambient phase's colour; csf leaves them out of its sums anyway.
+        data["C"] = (phase == model.liquid).astype(np.float64)
     data["slip"] = np.concatenate([np.zeros(nf, np.int8)] + ([np.concatenate(wslip)] if nw else []))
     rho0 = model.rho0[phase]
     # Initial density from the initial pressure through the inverse EOS.

@@ -100,6 +100,20 @@ SCHEMA = Section(
             },
             doc="viscous stress: physical (Morris 1997 form) always, artificial optional",
         ),
+        "interface": Section(
+            {
+                "model": Key("choice", default="none", choices=("none", "csf"),
+                             doc="surface tension between two phases; csf: sharp interface, colour = phase "
+                                 "(basic SPH, Eq. 12-13, Morris 2000); none: nothing of it is built"),
+                "sigma": Key("float", default=0.0, min=0, unit="N/m", doc="surface tension coefficient"),
+                "liquid": Key("str", default=None, nullable=True,
+                              doc="the phase of colour 1 (the other phase has colour 0)"),
+                "form": Key("choice", default="stress", choices=("stress", "curvature"),
+                            doc="stress: divergence of the capillary stress (momentum-conserving, Hu & Adams "
+                                "2006); curvature: sigma kappa grad C (CSF, Adami et al. 2010 curvature)"),
+            },
+            doc="two-phase surface tension (psph/physics/csf.py)",
+        ),
         "body_force": Key("vector", default=None, nullable=True, length="dim", unit="m/s^2",
                           doc="body force per unit mass, gravity included (default 0)"),
         "fluid": ListOf(FLUID_BLOCK, doc="fluid regions, filled on the lattice in order (a later block does not overwrite)", min_items=1),
@@ -228,6 +242,16 @@ def physical_checks(cfg: dict, ctx) -> None:
                 raise ctx.error(("walls", i) + tuple(e.path.split(".")), str(e)) from None
         if w["velocity"] is None:
             w["velocity"] = [0.0] * dim
+    itf = cfg["interface"]
+    if itf["model"] != "none":
+        if len(phases) != 2:
+            raise ctx.error(("interface", "model"),
+                            f"'{itf['model']}' needs exactly two phases, 'phases' defines {len(phases)}")
+        if itf["liquid"] not in phases:
+            raise ctx.error(("interface", "liquid"), f"must name one of the phases ({', '.join(phases)}), "
+                                                     f"got {itf['liquid']!r}")
+        if not itf["sigma"] > 0.0:
+            raise ctx.error(("interface", "sigma"), f"must be > 0 with interface.model '{itf['model']}'")
     ax = cfg["parallel"]["axis"]
     if ax is not None and ax >= dim:
         raise ctx.error(("parallel", "axis"), f"must be < dim = {dim}, got {ax}")

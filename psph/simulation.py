@@ -14,7 +14,7 @@ import numpy as np
 from . import log
 from .integrate import MidpointIntegrator
 from .model import build_model
-from .scene import generate, load_into, make_particles
+from .scene import generate, load_into, make_particles, model_fields
 from .solver import Solver
 
 
@@ -52,7 +52,7 @@ class Simulation:
             self.decomp = SlabDecomposition.balanced(comm, self.domain, pos, axis=ax, min_width=self.radius)
             self.decomp.check(self.radius, periodic=self.domain.periodic[ax])
             own = np.flatnonzero(self.decomp.owner(scene.data["x"][:, ax]) == comm.rank)
-            self.P = make_particles(m.dim)
+            self.P = make_particles(m.dim, extra=model_fields(m))
             load_into(self.P, scene, own)
             self.t = cfg["time"]["start"]
             self.step = 0
@@ -72,6 +72,11 @@ class Simulation:
             self.mass_out = state.get("mass_out", 0.0)
             self.n_removed = state.get("n_removed", 0)
         del scene
+        if m.interface != "none" and not self.P.has("C"):
+            # Restart from a run without the interface fields: the colour follows from the phase.
+            for spec in model_fields(m):
+                self.P.add_field(spec)
+            self.P.real("C")[:] = self.P.real("phase") == m.liquid
         self._migrate = migrate
         self.has_walls = comm.sum(int((self.P.real("kind") == 1).sum())) > 0
         self.solver = Solver(m, comm, self.domain, self.decomp, self.has_walls)

@@ -13,7 +13,9 @@ fields the next stage reads on ghosts:
      continuity equation, the density carried as state;
      EOS on real *and* ghost fluid particles (cheaper than sending p);
   3. walls: extrapolated p, rho, V, viscous velocity (then refresh them);
-  4. momentum (+ d rho/dt for the continuity equation).
+  4. momentum (+ d rho/dt for the continuity equation);
+  5. surface tension (interface.model: csf only): colour gradient n (then
+     refresh n), capillary force added to the same accelerations.
 
 Terms the scene does not enable are not constructed (e.g. no artificial
 viscosity pass, no Lennard-Jones pass, no wall stage without walls).
@@ -57,6 +59,9 @@ class Solver:
         if model.density_method == "continuity":
             self.refresh_state.append("rho")
         self.refresh_walls = ["p", "rho", "vol", "vv"]
+        # Surface tension: the colour C is constant (the phase) and copied at build;
+        # the colour gradient is refreshed between its two passes.
+        self.refresh_csf = ["cn"] if model.interface != "none" else []
 
     def set_decomposition(self, decomp) -> None:
         self.halo.set_decomposition(decomp)
@@ -135,6 +140,11 @@ class Solver:
             walls.lennard_jones(n_real, self.offsets, self.nbr, A["x"], A["kind"], m.dx, m.lj_strength, m.dim, a)
             fl_r = A["kind"][:n_real] == 0
             amax2 = float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
+        t_st = 0.0
+        if m.interface != "none":
+            t_st = time.perf_counter()
+            amax2 = self._surface_tension(P, f, a)
+            t_st = time.perf_counter() - t_st
         if drho is not None:
             density.continuity(n_real, self.offsets, self.nbr, f, A["x"], A["v"], A["vwall"], A["kind"],
                                A["rho"], A["vol"], m.dim, drho)
@@ -142,5 +152,33 @@ class Solver:
                 density.diffusion(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["phase"], A["rho"],
                                   A["vol"], m.rho0, m.body_force, m.B, m.gamma,
                                   m.density_diffusion * m.h * m.c0, m.dim, drho)
-        self.timers.add("momentum", time.perf_counter() - t2)
+        self.timers.add("momentum", time.perf_counter() - t2 - t_st)
         return float(np.sqrt(amax2))
+
+    def _surface_tension(self, P: Particles, f: np.ndarray, a: np.ndarray) -> float:
+        """Stage 5 (psph/physics/csf.py): adds the capillary acceleration to a; returns max |a|^2."""
+        from .physics import csf
+
+        m = self.model
+        A = P.arrays
+        n_real = P.n_real
+        t0 = time.perf_counter()
+        csf.colour_gradient(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["C"], A["rho"], A["vol"],
+                            m.dim, A["cn"])
+        t1 = time.perf_counter()
+        self.halo.refresh(P, self.refresh_csf)
+        t2 = time.perf_counter()
+        if m.interface_form == "stress":
+            q = np.empty((P.n, 3, 3))
+            csf.volume_stress(P.n, A["kind"], A["vol"], A["cn"], m.sigma, m.dim, q)
+            csf.stress_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q, m.dim, a)
+        else:
+            kappa = np.empty(n_real)
+            csf.curvature_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["rho"], A["vol"], A["cn"],
+                                m.sigma, csf.NORMAL_EPS / m.h, m.dim, a, kappa)
+        fl_r = A["kind"][:n_real] == 0
+        amax2 = float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
+        t3 = time.perf_counter()
+        self.timers.add("csf", (t1 - t0) + (t3 - t2))
+        self.timers.add("halo", t2 - t1)
+        return amax2

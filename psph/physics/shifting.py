@@ -1,7 +1,7 @@
 r"""Particle shifting: a regularisation of the particle distribution (optional).
 
-Off unless the scene sets ``shifting.enabled``; nothing here is imported into a
-step otherwise.  Fickian particle shifting of Xu, Stansby & Laurence (2009)
+Off unless the scene sets ``shifting.enabled``; nothing here runs otherwise
+(the integrator's hook is skipped and no field is added).  Fickian particle shifting of Xu, Stansby & Laurence (2009)
 and Lind, Xu, Stansby & Rogers, J. Comput. Phys. 231 (2012) 1499, in the
 WCSPH form of the delta+-SPH model of Sun, Colagrossi, Marrone & Zhang,
 Comput. Methods Appl. Mech. Eng. 315 (2017) 25.
@@ -12,8 +12,11 @@ After every time step each fluid particle i is moved by
 
     grad C_i = sum_j V_j [1 + R (W_ij / W(dx))^n] grad_i W_ij            (2)
 
-with V_j = m_j / rho_j (fluid and wall particles alike: walls are part of the
-support, so a fluid particle is not drawn towards or pushed into a wall),
+with V_j = m_j / rho_j for fluid neighbours and the rest volume m_j / rho0
+for wall neighbours (walls are part of the support, so a fluid particle is
+neither drawn towards nor pushed into a wall; their extrapolated density,
+which carries the wall pressure, would make a wall under hydrostatic pressure
+look dilute by p / (gamma B) and draw the fluid towards it),
 the anti-clumping factor of Monaghan (2000) with R = 0.2, n = 4 (as in Lind
 et al. 2012 and Sun et al. 2017), U a velocity scale (the current maximum
 fluid speed unless the scene gives one) and A the dimensionless coefficient.
@@ -45,6 +48,8 @@ carried by the particle is re-interpolated to the shifted position,
     phi_i <- phi_i + delta r_i . grad phi_i,
     grad phi_i = sum_j V_j (phi_j - phi_i) grad_i W_ij,                  (4)
 
+(here V_j = m_j / rho_j for every neighbour, as in the momentum equation)
+
 for the velocity (with the wall particles' extrapolated velocity vv, i.e.
 the no-slip mirror velocity, so the gradient next to a wall is right) and,
 when the density is carried as state (continuity equation), for rho.  With
@@ -72,7 +77,7 @@ N_TENSILE = 4
 
 
 @njit(cache=True, fastmath=False)
-def shift(n_query, offsets, nbr, kid, h, dim, x, vv, rho, vol, kind, w0, w_dx, R, nexp, D,
+def shift(n_query, offsets, nbr, kid, h, dim, x, vv, rho, vol, m, kind, phase, rho0, w0, w_dx, R, nexp, D,
           max_shift, surface_threshold, carry_rho, dr_out, dv_out, drho_out):
     """delta r (Eqs. 1-3), (delta r . grad) v and (delta r . grad) rho (Eq. 4).
 
@@ -114,14 +119,16 @@ def shift(n_query, offsets, nbr, kid, h, dim, x, vv, rho, vol, kind, w0, w_dx, R
             r = math.sqrt(r2)
             wk = kernel_w(kid, r, h, dim)
             fk = dwdr(kid, r, h, dim) / r  # grad_i W_ij = fk (x_i - x_j)
-            vj = vol[j]
-            s += vj * wk
+            # concentration weight: fluid m/rho, walls their rest volume m/rho0
+            cj = vol[j] if kind[j] == 0 else m[j] / rho0[phase[j]]
+            s += cj * wk
             q = wk / w_dx
-            vf = vj * fk
-            fac = vf * (1.0 + R * q ** nexp)
+            cf = cj * fk
+            fac = cf * (1.0 + R * q ** nexp)
             for d in range(dim):
                 gc[d] += fac * xij[d]
-                gn[d] += vf * xij[d]
+                gn[d] += cf * xij[d]
+            vf = vol[j] * fk
             for a in range(dim):
                 dva = vf * (vv[j, a] - vv[i, a])
                 for b in range(dim):
@@ -196,9 +203,9 @@ def compute(model, offsets, nbr, P, dt: float, vmax: float) -> Shift:
     dr = np.zeros((n, model.dim))
     dv = np.zeros((n, model.dim))
     drho = np.zeros(n)
-    ncap = shift(n, offsets, nbr, model.kid, model.h, model.dim, A["x"], A["vv"], A["rho"], A["vol"], A["kind"],
-                 w0, w_dx, R_TENSILE, N_TENSILE, D, model.shift_max, model.shift_surface_threshold, carry,
-                 dr, dv, drho)
+    ncap = shift(n, offsets, nbr, model.kid, model.h, model.dim, A["x"], A["vv"], A["rho"], A["vol"], A["m"],
+                 A["kind"], A["phase"], model.rho0, w0, w_dx, R_TENSILE, N_TENSILE, D, model.shift_max,
+                 model.shift_surface_threshold, carry, dr, dv, drho)
     return Shift(dr, dv, drho, int(ncap), carry)
 
 

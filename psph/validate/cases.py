@@ -216,6 +216,10 @@ CASES: dict[str, Case] = {
         error_metric="pressure_error"),
 }
 
+from .two_phase import CASES as _TWO_PHASE  # noqa: E402  (two-phase cases: static_drop, square_drop)
+
+CASES.update(_TWO_PHASE)
+
 
 def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:
     """Run one case at resolution N; returns the JSON-ready result object."""
@@ -239,9 +243,10 @@ def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:
     if case.observe:
         case.observe(sim, history, opts)
     metrics = case.measure(sim, history, opts)
-    return {
+    series = metrics.pop("series", None)  # optional time series of a case (e.g. static_drop)
+    out = {
         "case": name,
-        "model": "wcsph",
+        "model": "wcsph" if sim.model.interface == "none" else f"wcsph+{sim.model.interface}-{sim.model.interface_form}",
         "resolution": N,
         "particles": n,
         "steps": sim.step,
@@ -252,6 +257,9 @@ def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:
         "reference": case.reference,
         "options": opts,
     }
+    if series is not None:
+        out["series"] = series
+    return out
 
 
 def convergence_orders(results: list, metric: str) -> list:

@@ -1,0 +1,197 @@
+r"""Sharp-interface surface tension ("basic SPH", paper Eq. 12-13; Morris 2000).
+
+Two phases; the colour C is 1 on the particles of the phase named by
+``interface.liquid`` and 0 on the other phase (the colour is the phase: a
+sharp interface, no transport equation).  Only built when
+``interface.model: csf``; with ``none`` nothing here is imported into a step,
+no field is allocated and no halo field is sent.
+
+Pass 1, the colour gradient (interface normal, per unit length), after Adami,
+Hu & Adams, J. Comput. Phys. 229 (2010) 5011, Eqs. 14-15, in difference form:
+
+    n_i = 1/V_i sum_j (V_i^2 + V_j^2) (c~_ij - c_i) grad_i W_ij            (1)
+    c~_ij = (rho_j c_i + rho_i c_j) / (rho_i + rho_j)
+    =>  c~_ij - c_i = rho_i (c_j - c_i) / (rho_i + rho_j)
+
+Subtracting c_i (whose sum sum_j (V_i^2 + V_j^2) grad W_ij vanishes only on a
+perfect lattice) makes n exactly 0 wherever all neighbours share the colour,
+so a disordered bulk carries no spurious normal.  Wall neighbours are left
+out of (1) (equivalently: a wall takes the colour of the particle that looks
+at it), so a wall adds no colour gradient.
+
+The halo refresh of n ("cn") follows pass 1: pass 2 reads n_j on ghosts.
+
+Pass 2, one of two forms (``interface.form``):
+
+``stress`` (default): the divergence of the capillary stress (Lafaurie et al.
+1994; the SPH form of Hu & Adams, J. Comput. Phys. 213 (2006) 844):
+
+    Pi_i = sigma / |n_i| (|n_i|^2 / d I - n_i n_i)                        (2)
+    m_i dv_i/dt += sum_j (V_i^2 Pi_i + V_j^2 Pi_j) . grad_i W_ij            (3)
+
+V_j^2 Pi_j is formed once per particle, real and ghost (volume_stress, from
+the refreshed n), then (3) is one pair loop.
+(3) is antisymmetric in i, j: total momentum is conserved to round-off.  The
+traceless (I/d) form differs from sigma (|n| I - n n / |n|) by an isotropic
+part, which only shifts the pressure inside the interface layer: down by about
+sigma |n| / 2, so scenes need a background pressure that keeps p > 0 there
+(docs/model.md).
+
+``curvature``: the CSF body force of Brackbill et al. (1992) / Morris (2000),
+which paper Eq. 12-13 cite, with the curvature by the reproducing divergence
+of Adami et al. 2010:
+
+    n^_i = n_i / |n_i|  if |n_i| > eps / h (eps = 0.01, Morris 2000), else 0
+    kappa_i = d sum_j phi_ij V_j (n^_i - n^_j) . grad_i W_ij
+                / sum_j phi_ij V_j |x_ij| |grad_i W_ij|                   (4)
+    dv_i/dt += sigma kappa_i n_i / rho_i                                 (5)
+
+phi_ij = 1 when both normals are reliable.  kappa = -div n^ is positive for a
+convex drop of colour 1 (n points into it), so (5) pushes the interface
+inwards and raises the drop's pressure by sigma kappa.  (5) is a body force:
+it does not conserve momentum.
+
+All loops are @njit(cache=True, fastmath=False), free of MPI and I/O.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+FORMS = ("stress", "curvature")
+NORMAL_EPS = 0.01  # Morris (2000): a normal is reliable when |n| > NORMAL_EPS / h
+
+
+@njit(cache=True, fastmath=False)
+def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
+    """Eq. (1): n_i for fluid particles i < n_query; walls (and bulk) get 0."""
+    for i in range(n_query):
+        for d in range(dim):
+            n_out[i, d] = 0.0
+        if kind[i] != 0:
+            continue
+        vi = vol[i]
+        vi2 = vi * vi
+        ci = C[i]
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] != 0:
+                continue
+            dc = C[j] - ci
+            fk = f[k]
+            if dc == 0.0 or fk == 0.0:
+                continue
+            s = (vi2 + vol[j] * vol[j]) * rho[i] / (rho[i] + rho[j]) * dc * fk
+            a0 += s * (x[i, 0] - x[j, 0])
+            if dim > 1:
+                a1 += s * (x[i, 1] - x[j, 1])
+            if dim > 2:
+                a2 += s * (x[i, 2] - x[j, 2])
+        inv = 1.0 / vi
+        n_out[i, 0] = a0 * inv
+        if dim > 1:
+            n_out[i, 1] = a1 * inv
+        if dim > 2:
+            n_out[i, 2] = a2 * inv
+
+
+@njit(cache=True, fastmath=False)
+def volume_stress(n_all, kind, vol, cn, sigma, dim, q_out):
+    """V_i^2 Pi_i (Eq. 2) for every particle i < n_all (real and ghost); 0 for walls and n = 0."""
+    for i in range(n_all):
+        for a in range(3):
+            for b in range(3):
+                q_out[i, a, b] = 0.0
+        if kind[i] != 0:
+            continue
+        nn = 0.0
+        for d in range(dim):
+            nn += cn[i, d] * cn[i, d]
+        if nn == 0.0:
+            continue
+        s = vol[i] * vol[i] * sigma / math.sqrt(nn)
+        iso = nn / dim
+        for a in range(dim):
+            for b in range(dim):
+                q_out[i, a, b] = -s * cn[i, a] * cn[i, b]
+            q_out[i, a, a] += s * iso
+
+
+@njit(cache=True, fastmath=False)
+def stress_force(n_query, offsets, nbr, f, x, kind, m, q, dim, a_out):
+    """Eq. (3): adds the capillary acceleration to a_out[i] (fluid i < n_query);
+    q = V^2 Pi from volume_stress, current on ghosts."""
+    for i in range(n_query):
+        if kind[i] != 0:
+            continue
+        acc0 = 0.0
+        acc1 = 0.0
+        acc2 = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            fk = f[k]
+            if fk == 0.0 or kind[j] != 0:
+                continue
+            g0 = fk * (x[i, 0] - x[j, 0])
+            g1 = fk * (x[i, 1] - x[j, 1]) if dim > 1 else 0.0
+            g2 = fk * (x[i, 2] - x[j, 2]) if dim > 2 else 0.0
+            acc0 += (q[i, 0, 0] + q[j, 0, 0]) * g0 + (q[i, 0, 1] + q[j, 0, 1]) * g1 + (q[i, 0, 2] + q[j, 0, 2]) * g2
+            acc1 += (q[i, 1, 0] + q[j, 1, 0]) * g0 + (q[i, 1, 1] + q[j, 1, 1]) * g1 + (q[i, 1, 2] + q[j, 1, 2]) * g2
+            acc2 += (q[i, 2, 0] + q[j, 2, 0]) * g0 + (q[i, 2, 1] + q[j, 2, 1]) * g1 + (q[i, 2, 2] + q[j, 2, 2]) * g2
+        inv_m = 1.0 / m[i]
+        a_out[i, 0] += acc0 * inv_m
+        if dim > 1:
+            a_out[i, 1] += acc1 * inv_m
+        if dim > 2:
+            a_out[i, 2] += acc2 * inv_m
+
+
+@njit(cache=True, fastmath=False)
+def curvature_force(n_query, offsets, nbr, f, x, kind, rho, vol, cn, sigma, eps_n, dim, a_out, kappa_out):
+    """Eqs. (4)-(5): adds sigma kappa n / rho to a_out[i]; kappa_out[i] (0 if unreliable)."""
+    eps2 = eps_n * eps_n
+    for i in range(n_query):
+        kappa_out[i] = 0.0
+        if kind[i] != 0:
+            continue
+        ni2 = 0.0
+        for d in range(dim):
+            ni2 += cn[i, d] * cn[i, d]
+        if ni2 <= eps2:
+            continue
+        inv_i = 1.0 / math.sqrt(ni2)
+        num = 0.0
+        den = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] != 0:
+                continue
+            fk = f[k]
+            if fk == 0.0:
+                continue
+            nj2 = 0.0
+            for d in range(dim):
+                nj2 += cn[j, d] * cn[j, d]
+            if nj2 <= eps2:
+                continue
+            inv_j = 1.0 / math.sqrt(nj2)
+            dot = 0.0
+            r2 = 0.0
+            for d in range(dim):
+                xd = x[i, d] - x[j, d]
+                dot += (cn[i, d] * inv_i - cn[j, d] * inv_j) * xd
+                r2 += xd * xd
+            num += vol[j] * dot * fk
+            den += vol[j] * r2 * (-fk)  # |x_ij| |grad W_ij| = -F_ij r^2
+        if den <= 0.0:
+            continue
+        kap = dim * num / den
+        kappa_out[i] = kap
+        fac = sigma * kap / rho[i]
+        for d in range(dim):
+            a_out[i, d] += fac * cn[i, d]

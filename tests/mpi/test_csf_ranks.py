@@ -1,0 +1,49 @@
+"""Surface tension (interface.model: csf) on several ranks equals the serial run.
+
+The colour gradient of pass 1 is refreshed on the ghosts (MPI halo copies and
+periodic images) before pass 2 reads it; a missing or stale refresh shows up
+here as a difference between P ranks and one.  Every rank also runs the serial
+reference on COMM_SELF; the states are compared by global id.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from psph.config import validate
+from psph.parallel.comm import Comm
+from psph.simulation import Simulation
+from psph.validate.cases import CASES
+
+pytestmark = pytest.mark.mpi
+STEPS = 40
+
+
+def _run(comm: Comm, form: str) -> dict:
+    raw = CASES["static_drop"].build(12, {"end": 1.0, "form": form})
+    sim = Simulation(validate(raw), comm)
+    for _ in range(STEPS):
+        sim.advance(1.0)
+    P = sim.P
+    parts = {k: np.concatenate(comm.allgather(P.real(k).copy())) for k in ("gid", "x", "v", "p", "cn")}
+    order = np.argsort(parts["gid"])
+    return {k: v[order] for k, v in parts.items()}
+
+
+@pytest.mark.parametrize("form", ["stress", "curvature"])
+def test_csf_same_state_on_any_rank_count(form):
+    world = Comm(MPI.COMM_WORLD)
+    par = _run(world, form)
+    ref = _run(Comm(MPI.COMM_SELF), form)
+    ok = np.array_equal(par["gid"], ref["gid"])
+    dx = float(np.abs(par["x"] - ref["x"]).max())
+    dv = float(np.abs(par["v"] - ref["v"]).max())
+    dp = float(np.abs(par["p"] - ref["p"]).max())
+    vmax = float(np.abs(ref["v"]).max())
+    res = world.mpi.allgather((ok, dx, dv, dp, vmax))
+    for r, (o, ex, ev, ep, vm) in enumerate(res):
+        assert o, f"rank {r}: the set of global ids differs"
+        # round-off only (summation order differs between rank counts)
+        assert ex < 1e-12 and ev < 1e-10 * max(vm, 1.0) and ep < 1e-9, (r, ex, ev, ep)
+        assert vm > 1e-4  # the capillary force really moved the particles
