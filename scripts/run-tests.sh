@@ -11,14 +11,15 @@ what="${1:-all}"
 rc=0
 if [[ "$what" == all || "$what" == serial ]]; then
   echo "=== serial tests ==="
-  "$py" -m pytest -q -p no:cacheprovider tests/unit tests/validation
+  timeout 2400 "$py" -m pytest -q -p no:cacheprovider tests/unit tests/validation
   s=$?
   [[ $s -eq 5 ]] && echo "serial run collected no tests" >&2
   [[ $s -ne 0 ]] && rc=1
 fi
 if [[ "$what" == all || "$what" == mpi ]]; then
   echo "=== MPI tests (mpirun -n 2) ==="
-  mpirun -n 2 "$py" -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
+  # a failure on one rank can leave the other waiting in a collective: bound it
+  timeout 900 mpirun -n 2 "$py" -m pytest -q -p no:cacheprovider --with-mpi tests/mpi
   m=$?
   [[ $m -eq 5 ]] && echo "MPI run collected no tests" >&2
   [[ $m -ne 0 ]] && rc=1

@@ -13,7 +13,8 @@ R = 0.3 / sqrt(pi) = 0.1693, dp = sigma / R = 5.91 (VALIDATION.md): nu = 0.2,
 h = 1.3 dx, N particles across the square's side (N = 24: dx = 0.0125).
 
 Both take the options: form (stress | curvature), kernel, h_factor, end,
-background_pressure, sound_speed, observe_every (steps).
+background_pressure (default pb_factor sigma / h, pb_factor = 1), sound_speed,
+init_pressure (start with the Laplace pressure inside the drop; default off).
 """
 from __future__ import annotations
 
@@ -23,15 +24,18 @@ import numpy as np
 
 from .cases import Case
 
-# Background pressure (eos.background_pressure) of both cases: the traceless capillary
-# stress lowers p by about sigma |n| / 2 ~ sigma / (4 h) inside the interface layer;
-# p_b keeps the total pressure positive there (no tensile clumping).  See docs/model.md.
-PB = 50.0
+# Background pressure (eos.background_pressure) of both cases, p_b = PB_FACTOR sigma / h:
+# the traceless capillary stress lowers p by about sigma |n| / 2, |n| ~ 1 / h, inside
+# the interface layer; p_b keeps the total pressure positive there (no tensile
+# clumping) and grows with the resolution like that dip.  See docs/model.md.
+PB_FACTOR = 1.0
 
 
 def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp):
     rho, sigma = 1.0, 1.0
     p_drop = float(dp) if opts.get("init_pressure", False) else None
+    h = float(opts.get("h_factor", h_factor)) * dx
+    pb = float(opts.get("background_pressure", float(opts.get("pb_factor", PB_FACTOR)) * sigma / h))
     return {
         "name": name,
         "dim": 2,
@@ -40,7 +44,7 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp):
                        "kernel": opts.get("kernel", "cubic_spline")},
         "phases": {"ambient": {"rho0": rho, "mu": nu * rho}, "drop": {"rho0": rho, "mu": nu * rho}},
         "eos": {"sound_speed": float(opts.get("sound_speed", 20.0)),
-                "background_pressure": float(opts.get("background_pressure", PB))},
+                "background_pressure": pb},
         "interface": {"model": "csf", "sigma": sigma, "liquid": "drop", "form": opts.get("form", "stress")},
         # The ambient phase is the first block (walls, if any, take its phase).
         "fluid": [{"shape": {"difference": [{"all": True}, drop_shape]}, "phase": "ambient"},
@@ -117,6 +121,12 @@ def _measure(sim, history, opts, R_nominal):
     ns = 8
     k = np.floor((np.arctan2(d[:, 1], d[:, 0]) + math.pi) / (2 * math.pi) * ns).astype(int) % ns
     Rk = np.sqrt(np.bincount(k, minlength=ns) * sim.model.dx ** 2 * ns / math.pi)
+    # Spurious currents near the interface only (|r - R_e| < 2 h): the bulk far from the
+    # drop also moves while the initial square lattice relaxes (pairs of lattice defects).
+    rr = np.sqrt(((x - x[drop].mean(axis=0)) ** 2).sum(axis=1))
+    near = np.abs(rr - Re) < 2.0 * sim.model.h
+    speed = np.sqrt((v ** 2).sum(axis=1))
+    mu = float(sim.model.mu[sim.model.liquid])
     return {
         "laplace_error": abs(jump_mean - ref) / ref,
         "pressure_jump": jump_mean,
@@ -128,6 +138,7 @@ def _measure(sim, history, opts, R_nominal):
         "radius_error": float(np.abs(Rk - Re).max() / Re),
         "spurious_ca": float(ca[-1]),
         "spurious_ca_max_late": float(ca[late].max()),
+        "spurious_ca_interface": mu * float(speed[near].max()) / sigma if near.any() else 0.0,
         "momentum_rel_max": float(max(h[2] for h in history)),
         "momentum_abs_max": float(max(h[3] for h in history)),
         "t_end": sim.t,

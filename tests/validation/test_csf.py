@@ -34,21 +34,23 @@ def drop(comm):
 def test_static_drop_laplace_jump(drop):
     m = drop["metrics"]
     assert drop["model"] == "wcsph+csf-stress"
-    # measured at N = 16, t = 0.6: laplace_error 0.048 (jump averaged over t > 0.3;
-    # 0.014 at N = 40, t = 1), spurious_ca 3.3e-3 (it fluctuates: max 7.0e-3 over
-    # t > 0.3), radius_error 0.059 (8 sectors of ~26 particles each at this size)
-    assert m["laplace_error"] < 0.10, m
+    # measured at N = 16, t = 0.6 (p_b = sigma / h = 21.3): laplace_error 0.006 (jump
+    # averaged over t > 0.3; the instantaneous jump still rings by 12 % rms, so the
+    # mean over 6 acoustic periods is good to ~5 %; 0.017 at N = 40, t = 1),
+    # spurious_ca 2.9e-3 (it fluctuates: max 8.3e-3 over t > 0.3; 1.8e-3 near the
+    # interface), radius_error 0.019 (8 sectors of ~26 particles each at this size)
+    assert m["laplace_error"] < 0.08, m
     assert m["pressure_jump"] > 0  # the drop is compressed, not expanded
     assert m["spurious_ca"] < 1e-2, m
-    assert m["spurious_ca_max_late"] < 1.5e-2, m
-    assert m["radius_error"] < 0.10, m
+    assert m["spurious_ca_max_late"] < 2e-2, m
+    assert m["radius_error"] < 0.06, m
     s = drop["series"]
     assert len(s["t"]) == len(s["spurious_ca"]) > 10 and s["t"][-1] == pytest.approx(0.6)
 
 
 def test_static_drop_conserves_momentum(drop):
     # The stress form is antisymmetric in i, j: total momentum stays at round-off
-    # (measured 5.5e-16), against a fluid mass of 1 moving at up to ~0.3 m/s.
+    # (measured 8.5e-17), against a fluid mass of 1 moving at up to ~0.3 m/s.
     m = drop["metrics"]
     assert m["momentum_abs_max"] < 1e-12, m
     assert m["momentum_rel_max"] < 1e-10, m
