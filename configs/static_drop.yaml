@@ -16,7 +16,7 @@ phases:
   drop: {rho0: 1.0, mu: 0.05}
 eos:
   sound_speed: 20.0
-  background_pressure: 50.0  # keeps p > 0 in the interface layer (see docs/model.md)
+  background_pressure: 53.0  # ~ sigma / h: keeps p > 0 in the interface layer (docs/model.md)
 interface:
   model: csf
   sigma: 1.0

@@ -132,7 +132,7 @@ def _measure(sim, history, opts, R_nominal):
         "pressure_jump": jump_mean,
         "laplace_error_final": abs(jump - ref) / ref,
         "pressure_jump_reference": ref,
-        "laplace_error_nominal_R": abs(jump - sigma / R_nominal) / (sigma / R_nominal),
+        "laplace_error_nominal_R": abs(jump_mean - sigma / R_nominal) / (sigma / R_nominal),
         "pressure_jump_late_std": float(np.std(jumps[late]) / ref),
         "R_equivalent": Re,
         "radius_error": float(np.abs(Rk - Re).max() / Re),
