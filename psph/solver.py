@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from .kernels.neighbours import build_neighbour_list
-from .kernels.smoothing import pair_wf, w as kernel_w
+from .kernels.smoothing import pair_wf_into, w as kernel_w
 from .model import Model
 from .physics import density, eos, momentum, walls
 from .state import Particles
@@ -55,6 +55,8 @@ class Solver:
         self.nbr = None
         self.x_build = None
         self.n_rebuilds = 0
+        self._wbuf = np.empty(0)
+        self._fbuf = np.empty(0)
         self.refresh_state = list(self.STATE_REFRESH)
         if model.density_method == "continuity":
             self.refresh_state.append("rho")
@@ -100,7 +102,12 @@ class Solver:
         n_real, n = P.n_real, P.n
         A = P.arrays
         t0 = time.perf_counter()
-        w, f = pair_wf(m.kid, m.dim, m.h, A["x"], self.offsets, self.nbr, n_real)
+        npair = self.nbr.shape[0]
+        if self._wbuf.shape[0] < npair:  # grow, never shrink: no per-step allocation
+            self._wbuf = np.empty(int(npair * 1.2) + 16)
+            self._fbuf = np.empty(int(npair * 1.2) + 16)
+        w, f = self._wbuf[:npair], self._fbuf[:npair]
+        pair_wf_into(m.kid, m.dim, m.h, A["x"], self.offsets, self.nbr, n_real, w, f)
         t1 = time.perf_counter()
         self.timers.add("kernel", t1 - t0)
 

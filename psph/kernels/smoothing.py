@@ -278,8 +278,16 @@ def pair_wf(kid, dim, h, x, offsets, nbr, n_query):
     if dim < 1 or dim > 3 or x.shape[1] < dim:
         raise ValueError("pair_wf: dim must be 1, 2 or 3 and <= x.shape[1]")
     npair = nbr.shape[0]
-    wv = np.zeros(npair, dtype=np.float64)
-    fv = np.zeros(npair, dtype=np.float64)
+    wv = np.empty(npair, dtype=np.float64)
+    fv = np.empty(npair, dtype=np.float64)
+    pair_wf_into(kid, dim, h, x, offsets, nbr, n_query, wv, fv)
+    return wv, fv
+
+
+@njit(cache=True, fastmath=False)
+def pair_wf_into(kid, dim, h, x, offsets, nbr, n_query, wv, fv):
+    """pair_wf writing into caller-owned arrays (len >= len(nbr)), so the hot
+    loop does not allocate (and page-fault) two large arrays per evaluation."""
     inv_h = 1.0 / h
     if kid == CUBIC_SPLINE:
         s = cubic_norm(h, dim)
@@ -298,6 +306,8 @@ def pair_wf(kid, dim, h, x, offsets, nbr, n_query):
             r = math.sqrt(r2)
             q = r * inv_h
             if q >= 2.0:
+                wv[k] = 0.0
+                fv[k] = 0.0
                 continue
             if kid == WENDLAND_C2:
                 t = 1.0 - 0.5 * q
@@ -316,6 +326,4 @@ def pair_wf(kid, dim, h, x, offsets, nbr, n_query):
                     u = 2.0 - q
                     wv[k] = s * 0.25 * u * u * u
                     dw = -0.75 * sd * u * u
-            if r > 0.0:
-                fv[k] = dw / r
-    return wv, fv
+            fv[k] = dw / r if r > 0.0 else 0.0
