@@ -104,6 +104,23 @@ def _jump(x, p, c, dx):
     return float(p[inside].mean() - p[outside].mean()), Re
 
 
+def _interface_radii(x, drop, dx):
+    """Distances from the drop's centroid of the interface points: the midpoints of all
+    drop-ambient pairs closer than 1.5 dx.  On the initial lattice their rms deviation
+    from R_e is 0.28 dx / R_e for the circle (1.4 % at 40 particles per diameter) and
+    11 % (max 25 %) for the square of square_drop."""
+    from ..kernels.neighbours import build_neighbour_list
+
+    centre = x[drop].mean(axis=0)
+    pts = np.ascontiguousarray(np.concatenate([x[drop], x[~drop]]))
+    nd = int(drop.sum())
+    offsets, nbr = build_neighbour_list(pts, nd, pts.shape[0], 1.5 * dx)
+    rows = np.repeat(np.arange(nd), np.diff(offsets))
+    amb = nbr >= nd
+    mid = 0.5 * (pts[rows[amb]] + pts[nbr[amb]])
+    return np.sqrt(((mid - centre) ** 2).sum(axis=1))
+
+
 def _measure(sim, history, opts, R_nominal):
     sigma = sim.model.sigma
     x, v, p, m, c = _drop_state(sim)
@@ -114,13 +131,8 @@ def _measure(sim, history, opts, R_nominal):
     late = t >= 0.5 * t[-1]
     jumps = np.array([h[4] for h in history])
     jump_mean = float(jumps[late].mean())  # the acoustic ringing of WCSPH averaged out
-    # Shape: the drop's area in each of 8 angular sectors about its centroid gives a
-    # sector radius R_k (A_k = R_k^2 pi / 8); radius_error = max_k |R_k - R_e| / R_e.
     drop = c > 0.5
-    d = x[drop] - x[drop].mean(axis=0)
-    ns = 8
-    k = np.floor((np.arctan2(d[:, 1], d[:, 0]) + math.pi) / (2 * math.pi) * ns).astype(int) % ns
-    Rk = np.sqrt(np.bincount(k, minlength=ns) * sim.model.dx ** 2 * ns / math.pi)
+    r_if = _interface_radii(x, drop, sim.model.dx)
     # Spurious currents near the interface only (|r - R_e| < 2 h): the bulk far from the
     # drop also moves while the initial square lattice relaxes (pairs of lattice defects).
     rr = np.sqrt(((x - x[drop].mean(axis=0)) ** 2).sum(axis=1))
@@ -135,7 +147,8 @@ def _measure(sim, history, opts, R_nominal):
         "laplace_error_nominal_R": abs(jump_mean - sigma / R_nominal) / (sigma / R_nominal),
         "pressure_jump_late_std": float(np.std(jumps[late]) / ref),
         "R_equivalent": Re,
-        "radius_error": float(np.abs(Rk - Re).max() / Re),
+        "radius_error": float(np.sqrt(((r_if - Re) ** 2).mean()) / Re),
+        "radius_error_max": float(np.abs(r_if - Re).max() / Re),
         "spurious_ca": float(ca[-1]),
         "spurious_ca_max_late": float(ca[late].max()),
         "spurious_ca_interface": mu * float(speed[near].max()) / sigma if near.any() else 0.0,

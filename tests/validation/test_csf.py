@@ -38,7 +38,8 @@ def test_static_drop_laplace_jump(drop):
     # averaged over t > 0.3; the instantaneous jump still rings by 12 % rms, so the
     # mean over 6 acoustic periods is good to ~5 %; 0.017 at N = 40, t = 1),
     # spurious_ca 2.9e-3 (it fluctuates: max 8.3e-3 over t > 0.3; 1.8e-3 near the
-    # interface), radius_error 0.019 (8 sectors of ~26 particles each at this size)
+    # interface), radius_error 0.036 (rms over the interface points; the initial
+    # lattice circle already has 0.034 at this spacing)
     assert m["laplace_error"] < 0.08, m
     assert m["pressure_jump"] > 0  # the drop is compressed, not expanded
     assert m["spurious_ca"] < 1e-2, m
