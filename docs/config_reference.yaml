@@ -27,11 +27,16 @@ density:   # density evaluation
   diffusion: 0.1   # [-] delta of the delta-SPH density diffusion (continuity only; Fourtakas et al. 2019 hydrostatic form); 0: off (>= 0; <= 1)
 viscosity:   # viscous stress: physical (Morris 1997 form) always, artificial optional
   artificial_alpha: 0.0   # [-] Monaghan artificial viscosity alpha (Eq. 7); 0: off (>= 0)
-interface:   # two-phase surface tension (psph/physics/csf.py)
-  model: none   # [-] surface tension between two phases; csf: sharp interface, colour = phase (basic SPH, Eq. 12-13, Morris 2000); none: nothing of it is built (one of: none, csf)
+interface:   # two-phase interface (psph/physics/csf.py, psph/physics/diffuse.py)
+  model: none   # [-] two-phase interface model. csf: sharp interface, colour = phase (basic SPH, Eq. 12-13, Morris 2000); diffuse: Cahn-Hilliard order parameter C in [-1, 1] (DI-SPH, Eq. 14-25); none: nothing of either is built (one of: none, csf, diffuse)
   sigma: 0.0   # [N/m] surface tension coefficient (>= 0)
-  liquid: null   # [-] the phase of colour 1 (the other phase has colour 0) (may be null)
-  form: stress   # [-] stress: divergence of the capillary stress (momentum-conserving, Hu & Adams 2006); curvature: sigma kappa grad C (CSF, Adami et al. 2010 curvature) (one of: stress, curvature)
+  liquid: null   # [-] the phase of colour 1 (csf: the other phase has colour 0; diffuse: C = -1) (may be null)
+  form: stress   # [-] capillary force. stress: divergence of the capillary stress, momentum-conserving (csf: Hu & Adams 2006; diffuse: Korteweg stress kappa grad C grad C); curvature (csf only): sigma kappa grad C (CSF, Adami et al. 2010 curvature); potential (diffuse only): -C grad phi, paper Eq. 18 (a body force: not momentum-conserving, but zero at the discrete equilibrium; the physical pressure is then p + C phi) (one of: stress, curvature, potential)
+  width: null   # [m] diffuse: interface width eps (profile tanh(x / (sqrt 2 eps)), C in [-0.9, 0.9] over 4.16 eps); null: the smoothing length h (the kernel must resolve the profile) (> 0; may be null)
+  mobility: null   # [m^4/(N s)] diffuse: Cahn-Hilliard mobility M (dC/dt = M lap phi); null: the largest M whose explicit Cahn-Hilliard limit does not bind below the acoustic one (logged) (> 0; may be null)
+  laplacian: brookshaw   # [-] diffuse: SPH Laplacian of C and phi. brookshaw: first-derivative form (Brookshaw 1985 / Morris 1997); second_derivative: kernel Laplacian W'' + (d-1) W'/r, the paper's Eq. 15/17 (one of: brookshaw, second_derivative)
+  contact_angle: 90.0   # [deg] diffuse: static contact angle at walls, measured through the liquid (wetting condition, Eq. 23; k_w = cos theta) (>= 0; <= 180)
+  relax_time: 5.0   # [-] diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) for this many interface times eps^2 / (M beta); 0: start sharp (>= 0)
 body_force: null   # [m/s^2] body force per unit mass, gravity included (default 0) (may be null)
 fluid:   # fluid regions, filled on the lattice in order (a later block does not overwrite) (a list of entries)
   -
@@ -46,6 +51,22 @@ walls:   # walls (dummy particles, Adami, Hu & Adams 2012) (a list of entries)
     layers: 0   # [-] layers of wall particles; 0: enough to cover the kernel support (>= 0)
     velocity: null   # [m/s] prescribed wall velocity (tangential along a periodic axis for moving walls) (may be null)
     slip: no_slip   # [-] velocity condition (one of: no_slip, free_slip)
+inflow:   # inflow buffers (psph/open_boundaries.py) (a list of entries)
+  -
+    shape:   # [required] [-] the buffer: {box: ...} (3D also {cylinder: ...} along the direction axis, finite lo/hi); its lattice points are filled with buffer particles before any fluid block; at least the kernel support plus one spacing long along the direction
+    direction:   # [required] [-] flow direction, as the buffer face the particles leave through (y+: along +y; new layers appear at the opposite face) (one of: x-, x+, y-, y+, z-, z+)
+    phase:   # [required] [-] phase of the injected particles (a name in 'phases')
+    flow_rate: null   # [m^3/s (2D: m^2/s)] volumetric flow rate Q (number or expression of params); speed = Q / (N dx^(dim-1)) with N the lattice points of one layer, so the injected particle volume is Q t exactly; give flow_rate or velocity (may be null)
+    velocity: null   # [m/s] speed of the buffer along 'direction' (number or expression of params), instead of flow_rate (may be null)
+    pressure: 0.0   # [Pa] gauge pressure of the buffer particles (their density is the EOS density of it): the pressure the injected fluid meets at the buffer exit, e.g. the hydrostatic head of a pool (number or expression of params)
+outflow:   # outlet zones (psph/open_boundaries.py); faces without walls are open anyway: particles leaving through them are removed (a list of entries)
+  -
+    shape:   # [required] [-] the outlet zone: {box: ...} (3D also {cylinder: ...} along the direction axis); at least the kernel support plus one spacing thick along the direction
+    direction:   # [required] [-] the zone face particles leave through (and are removed at) (one of: x-, x+, y-, y+, z-, z+)
+    phases: []   # [-] phases whose particles join the zone (e.g. the gas of a headspace); []: every phase
+    flow_rate: null   # [m^3/s (2D: m^2/s)] volumetric rate withdrawn: speed = Q / the zone's geometric cross-section (number or expression of params); give flow_rate or velocity (may be null)
+    velocity: null   # [m/s] speed of the zone along 'direction' (number or expression of params), instead of flow_rate (may be null)
+    pressure: 0.0   # [Pa] density.method continuity: the zone particles' density is held at the EOS density of this gauge pressure (a pressure reservoir); null: not held; unused with summation (may be null)
 wall_repulsion:   # optional extra wall force
   enabled: false   # [-] Lennard-Jones repulsion from wall particles (Eq. 10)
   strength: null   # [m^2/s^2] D of Eq. 10; null: 15 |g| dx as in the paper (or 15 c0^2 dx / L without gravity) (> 0; may be null)
@@ -62,6 +83,7 @@ time:   # time stepping (explicit midpoint predictor-corrector)
   viscous_factor: 0.125   # [-] dt <= f h^2 / nu (> 0; <= 1)
   force_factor: 0.25   # [-] dt <= f sqrt(h / |a|) (> 0; <= 1)
   dt_max: null   # [s] upper bound on dt (> 0; may be null)
+  cahn_hilliard_factor: 0.5   # [-] interface.model diffuse: safety factor of the explicit Cahn-Hilliard limit (1: the stability bound) (> 0; <= 1)
   max_steps: null   # [-] stop after this many steps (whole run) (>= 0; may be null)
 output:   # snapshots, checkpoints and logs
   dir: null   # [-] output folder; null: runs/<name> (may be null)
@@ -76,3 +98,13 @@ parallel:   # domain decomposition
   rebalance_every: 200   # [-] steps between balance checks; 0: never (>= 0)
   imbalance_threshold: 1.1   # [-] rebalance when max/mean particle count exceeds this (>= 1)
   skin: 0.1   # [-] neighbour-list skin as a fraction of the kernel support (>= 0; <= 1)
+diagnostics:   # optional run-time diagnostics (off unless enabled)
+  bubbles:   # bubble diagnostics (psph/diagnostics/bubbles.py): bubbles.csv, bubble_components.csv, detachments.csv, PNG plots in the output folder
+    enabled: false   # [-] track bubbles: connected components of gas particles
+    phase: null   # [-] the gas phase; null: the phase that is not interface.liquid (may be null)
+    region: null   # [-] shape: only gas particles inside it count (e.g. the pool above the plate, below the headspace); null: the whole domain. Inflow buffer and outlet zone particles never count (may be null)
+    orifice: null   # [-] shape: a component with a particle inside is the bubble attached to the orifice; null: no attached bubble (no detachment detection) (may be null)
+    link: 1.5   # [dx] particles closer than link * dx belong to one component (> 0)
+    min_particles: 3   # [-] components with fewer particles are ignored (>= 1)
+    every: null   # [s] simulated time between samples; null: output.snapshot_every / 10 (> 0; may be null)
+    plot: true   # [-] write bubbles.png and a picture of the gas at each detachment (matplotlib; skipped with a message when it is missing)

@@ -64,6 +64,8 @@ def _validate_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=int, action="append", metavar="N",
                    help="particles across the characteristic length (repeatable; default: the case's sweep)")
     p.add_argument("--json", metavar="FILE", help="write the results as a JSON list")
+    p.add_argument("--model", choices=("csf", "diffuse"),
+                   help="two-phase cases: interface model (same as --opt model=...; default csf)")
     p.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
                    help="case option, e.g. --opt kernel=cubic_spline --opt h_factor=1.5 --opt end=0.5")
     return p
@@ -166,6 +168,8 @@ def cmd_validate(argv) -> int:
             return 2
         k, v = o.split("=", 1)
         opts[k] = yaml.safe_load(v)
+    if args.model:
+        opts["model"] = args.model
     res = args.resolution or list(case.resolutions)
     if any(r <= 0 for r in res):
         print("psph validate: error: --resolution must be positive", file=sys.stderr)

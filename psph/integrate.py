@@ -6,6 +6,7 @@ restart continues bit for bit from x, v, rho alone):
 
     predictor:  a^n = A(x^n, v^n);          dt from the limits below
                 x* = x^n + dt/2 v^n,  v* = v^n + dt/2 a^n,  rho* = rho^n + dt/2 drho^n
+                (and C* = C^n + dt/2 dC^n for the diffuse interface, likewise below)
     corrector:  a* = A(x*, v*)
                 x^{n+1} = x^n + dt v*,  v^{n+1} = v^n + dt a*,  rho^{n+1} = rho^n + dt drho*
 
@@ -14,6 +15,8 @@ Time-step limits (DESIGN.md §4), the minimum is taken and its name reported:
     viscous   f_v h^2 / nu_max
     force     f_a sqrt(h / |a|_max)
     capillary 0.25 sqrt(rho_mean h^3 / (2 pi sigma))  (only with interface.model != none)
+    cahn_hilliard  f_ch 2 / (M (4 beta lam + 4 kappa lam^2))  (diffuse only; lam: the
+              Gershgorin radius of the SPH Laplacian, psph.physics.diffuse.time_step_limit)
     dt_max    from the config
 Wall particles move with their prescribed velocity.
 """
@@ -28,7 +31,7 @@ from .physics import shifting
 from .state import Particles
 
 
-def time_step(model: Model, vmax: float, amax: float) -> tuple[float, str]:
+def time_step(model: Model, vmax: float, amax: float, ch_lambda: float = 0.0) -> tuple[float, str]:
     limits = {
         "acoustic": model.cfl * model.h / (model.c_max + vmax),
         "viscous": model.viscous_factor * model.h ** 2 / model.nu_max if model.nu_max > 0 else math.inf,
@@ -37,6 +40,11 @@ def time_step(model: Model, vmax: float, amax: float) -> tuple[float, str]:
     }
     if model.interface != "none":  # Brackbill et al. (1992) capillary-wave limit (DESIGN.md §4)
         limits["capillary"] = 0.25 * math.sqrt(model.rho_mean * model.h ** 3 / (2.0 * math.pi * model.sigma))
+    if model.interface == "diffuse":
+        from .physics.diffuse import time_step_limit
+
+        limits["cahn_hilliard"] = time_step_limit(model.mobility, model.beta, model.kappa,
+                                                  max(ch_lambda, model.lattice_lambda), model.ch_factor)
     name = min(limits, key=limits.get)
     return limits[name], name
 
@@ -58,16 +66,19 @@ class MidpointIntegrator:
         cont = model.density_method == "continuity"
         a = np.zeros((n, model.dim))
         drho = np.zeros(n) if cont else None
+        di = model.interface == "diffuse"
+        dC = np.zeros(n) if di else None
         fluid = P.real("kind") == 0
         wall = ~fluid
 
         solver.prepare(P)
-        amax = solver.evaluate(P, a, drho)
+        amax = solver.evaluate(P, a, drho, dC)
         v = P.real("v")
         vmax = float(np.sqrt((v[fluid] ** 2).sum(axis=1).max())) if fluid.any() else 0.0
         vmax = self.comm.max(vmax)
         amax = self.comm.max(amax)
-        dt, limit = time_step(model, vmax, amax)
+        lam = self.comm.max(solver.ch_lambda) if di else 0.0
+        dt, limit = time_step(model, vmax, amax, lam)
         if t_end is not None and t + dt > t_end:
             dt = max(t_end - t, 0.0)
         self.last_limit = limit
@@ -86,10 +97,14 @@ class MidpointIntegrator:
             x[wall] += half * vw[wall]
         if cont:
             rho[fluid] += half * drho[fluid]
+        if di:
+            C = P.real("C")
+            C0 = C.copy()
+            C[fluid] += half * dC[fluid]
         vhalf = v.copy()
 
         solver.refresh_positions(P)
-        solver.evaluate(P, a, drho)
+        solver.evaluate(P, a, drho, dC)
         # --- particle shifting hook (psph/physics/shifting.py; only if shifting.enabled):
         # computed from the corrector state just evaluated (x*, v*, rho*, ghosts
         # current, same neighbour list: no extra halo refresh), applied after the update.
@@ -105,6 +120,9 @@ class MidpointIntegrator:
             x[wall] += dt * P.real("vwall")[wall]
         if cont:
             rho[fluid] = rho0[fluid] + dt * drho[fluid]
+        if di:
+            C = P.real("C")
+            C[fluid] = C0[fluid] + dt * dC[fluid]
         if shift is not None:  # particle shifting hook: x += delta r, Taylor-corrected v (, rho)
             shifting.apply(P, shift)
             self.last_shift_capped = shift.n_capped

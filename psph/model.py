@@ -48,11 +48,22 @@ class Model:
     shift_velocity: float | None = None  # (m/s) U; None: the current max fluid speed
     shift_surface_threshold: float = 0.0  # Shepard sum below which only tangential shift
     # Surface tension (psph.physics.csf); resolved only when interface.model != none.
-    interface: str = "none"  # none | csf
-    interface_form: str = ""  # stress | curvature
+    interface: str = "none"  # none | csf | diffuse
+    interface_form: str = ""  # csf: stress | curvature; diffuse: stress | potential
     sigma: float = 0.0  # (N/m)
     liquid: int = -1  # index of the phase of colour 1
     rho_mean: float = 0.0  # mean of the two phases' rho0, for the capillary time-step limit
+    # Diffuse interface (psph.physics.diffuse); resolved only when interface.model == diffuse.
+    eps: float = 0.0  # (m) interface width
+    kappa: float = 0.0  # gradient-energy coefficient (N)
+    beta: float = 0.0  # bulk free-energy coefficient (N/m^2)
+    mobility: float = 0.0  # M (m^4 / (N s))
+    mobility_auto: bool = False
+    laplacian: int = 0  # psph.physics.diffuse.LAPLACIANS index
+    cos_theta: float = 0.0  # wetting coefficient k_w = cos(contact angle)
+    ch_factor: float = 0.5  # safety factor of the Cahn-Hilliard time-step limit
+    lattice_lambda: float = 0.0  # Gershgorin radius of the SPH Laplacian on the initial lattice (1/m^2)
+    relax_time: float = 0.0  # initial relaxation, in interface times eps^2 / (M beta)
 
     @property
     def c_max(self) -> float:
@@ -77,7 +88,16 @@ class Model:
             f"EOS B {self.B:.4g} Pa gamma {self.gamma:g}, density {self.density_method}; phases: {ph}"
             + (f"; surface tension {self.interface} ({self.interface_form} form), sigma {self.sigma:g} N/m, "
                f"colour 1: {self.phase_names[self.liquid]}" if self.interface != "none" else "")
+            + (f"; Cahn-Hilliard: width {self.eps:g} m, mobility {self.mobility:.4g} m^4/(N s)"
+               f"{' (auto)' if self.mobility_auto else ''}, interface time {self.interface_time:.4g} s, "
+               f"contact angle {math.degrees(math.acos(max(-1.0, min(1.0, self.cos_theta)))):g} deg"
+               if self.interface == "diffuse" else "")
         )
+
+    @property
+    def interface_time(self) -> float:
+        """Relaxation time of the diffuse profile, eps^2 / (M beta)."""
+        return self.eps ** 2 / (self.mobility * self.beta) if self.mobility > 0 else math.inf
 
 
 def build_model(cfg: dict) -> Model:
@@ -115,6 +135,8 @@ def build_model(cfg: dict) -> Model:
     if itf_cfg.get("model", "none") != "none":
         itf = dict(interface=itf_cfg["model"], interface_form=itf_cfg["form"], sigma=float(itf_cfg["sigma"]),
                    liquid=names.index(itf_cfg["liquid"]), rho_mean=float(rho0.mean()))
+    if itf_cfg.get("model", "none") == "diffuse":
+        itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c))
     sh = cfg.get("shifting") or {}
     shift = {}
     if sh.get("enabled", False):
@@ -154,3 +176,52 @@ def build_model(cfg: dict) -> Model:
         **shift,
         **itf,
     )
+
+
+def lattice_laplacian_radius(form: int, kid: int, dim: int, dx: float, h: float, support: float) -> float:
+    """sum_j V_j |g_ij| of the SPH Laplacian (psph.physics.diffuse) over the
+    neighbours of a particle of the square / cubic lattice of spacing dx."""
+    from .kernels.smoothing import d2wdr2, dwdr
+    from .physics.diffuse import ETA2_FACTOR
+
+    k = int(math.ceil(support / dx))
+    ax = np.arange(-k, k + 1) * dx
+    grids = np.meshgrid(*([ax] * dim), indexing="ij")
+    r = np.sqrt(sum(g ** 2 for g in grids)).ravel()
+    r = r[(r > 0) & (r < support)]
+    total = 0.0
+    for ri in r:
+        fk = dwdr(kid, ri, h, dim) / ri
+        if form == 0:
+            g = -2.0 * fk * ri * ri / (ri * ri + ETA2_FACTOR * h * h)
+        else:
+            g = d2wdr2(kid, ri, h, dim) + (dim - 1) * fk
+        total += abs(g)
+    return total * dx ** dim
+
+
+def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, support: float,
+                        t: dict, c: np.ndarray) -> dict:
+    """Cahn-Hilliard coefficients from sigma, the width and the mobility (DESIGN.md §3)."""
+    from .physics import diffuse
+
+    # Default width = h: a profile narrower than the kernel is smoothed by the SPH
+    # gradient, and kappa int |grad C|^2 then falls short of sigma (static drop, N = 20:
+    # Laplace error 5.7 % at eps = dx, 1.1 % at eps = h = 1.5 dx; docs/validation.md).
+    eps = float(itf["width"]) if itf["width"] is not None else h
+    kappa, beta = diffuse.coefficients(float(itf["sigma"]), eps)
+    form = diffuse.laplacian_id(itf["laplacian"])
+    lam = lattice_laplacian_radius(form, kid, dim, dx, h, support)
+    M = itf["mobility"]
+    auto = M is None
+    if auto:
+        # The largest mobility whose Cahn-Hilliard limit on the initial lattice equals the
+        # acoustic limit at rest: the diffuse interface then costs no extra steps.  The
+        # Gershgorin radius grows a little as the lattice disorders, so the CH limit can
+        # bind slightly below the acoustic one later (it is reported like the others).
+        dt_acoustic = t["cfl"] * h / float(c.max())
+        M = t["cahn_hilliard_factor"] * 2.0 / (dt_acoustic * 4.0 * (beta * lam + kappa * lam * lam))
+    return dict(eps=eps, kappa=kappa, beta=beta, mobility=float(M), mobility_auto=auto, laplacian=form,
+                cos_theta=math.cos(math.radians(float(itf["contact_angle"]))),
+                ch_factor=float(t["cahn_hilliard_factor"]), lattice_lambda=lam,
+                relax_time=float(itf["relax_time"]))

@@ -30,6 +30,8 @@ EXIT_OK, EXIT_ERROR, EXIT_INPUT, EXIT_UNSTABLE, EXIT_CHECKPOINTED = 0, 1, 2, 3, 
 # continued with the same values (time.end, output and parallel may change).
 PHYSICS_KEYS = ("dim", "params", "domain", "resolution", "phases", "eos", "density", "viscosity",
                 "body_force", "fluid", "walls", "wall_repulsion")
+OPTIONAL_PHYSICS_KEYS = ("inflow", "outflow")  # hashed only when present (earlier hashes stay valid)
+OPTIONAL_PHYSICS_KEYS = ("inflow", "outflow")  # hashed only when present (earlier hashes stay valid)
 
 
 class InputError(ValueError):
@@ -38,6 +40,8 @@ class InputError(ValueError):
 
 def physics_hash(cfg: dict) -> str:
     sub = {k: cfg[k] for k in PHYSICS_KEYS}
+    sub.update({k: cfg[k] for k in OPTIONAL_PHYSICS_KEYS if cfg.get(k)})
+    sub.update({k: cfg[k] for k in OPTIONAL_PHYSICS_KEYS if cfg.get(k)})
     if cfg.get("interface", {}).get("model", "none") != "none":  # (absent: earlier hashes stay valid)
         sub["interface"] = cfg["interface"]
     return hashlib.sha256(json.dumps(sub, sort_keys=True, default=str).encode()).hexdigest()[:16]
@@ -95,10 +99,11 @@ class Runner:
         self.restart = restart
         self.wall0 = time.perf_counter()
         self.stop = StopFlag()
+        from .open_boundaries import ZONE_FIELDS
         from .scene import CORE_EXTRA, INTERFACE_FIELDS
         from .state import CORE_FIELDS
 
-        known = {f.name for f in CORE_FIELDS + CORE_EXTRA + INTERFACE_FIELDS}
+        known = {f.name for f in CORE_FIELDS + CORE_EXTRA + INTERFACE_FIELDS + ZONE_FIELDS}
         unknown = [f for f in cfg["output"]["fields"] if f not in known]
         if unknown:
             raise ConfigError("output.fields", f"unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
@@ -142,6 +147,8 @@ class Runner:
                     f"--restart: checkpoint {path} was written with a different physical setup "
                     f"(config keys {', '.join(PHYSICS_KEYS)} must match; only time.end, output and parallel may change)")
             self.sim = Simulation(cfg, comm, particles=particles, state=meta["state"])
+            self._restart_meta = meta
+            self._restart_meta = meta
             self.next_snapshot = meta["next_snapshot"]
             self.snap_index = meta["snap_index"]
             self.series = SnapshotSeries.from_directory(comm, self.out / "particles.xdmf", t_max=self.sim.t)
@@ -164,10 +171,24 @@ class Runner:
         self.diag_path = self.out / "diagnostics.csv"
         if comm.rank == 0 and not self.restart:
             self.diag_path.unlink(missing_ok=True)
+        self.bubbles = None  # bubble diagnostics (psph/diagnostics/bubbles.py), only when enabled
+        if cfg["diagnostics"]["bubbles"]["enabled"]:
+            from .diagnostics.bubbles import BubbleMonitor
+
+            self.bubbles = BubbleMonitor(cfg, self.sim, self.out,
+                                         restart_state=self._restart_meta.get("bubbles") if self.restart else None)
+        self.bubbles = None  # bubble diagnostics (psph/diagnostics/bubbles.py), only when enabled
+        if cfg["diagnostics"]["bubbles"]["enabled"]:
+            from .diagnostics.bubbles import BubbleMonitor
+
+            self.bubbles = BubbleMonitor(cfg, self.sim, self.out,
+                                         restart_state=self._restart_meta.get("bubbles") if self.restart else None)
         self.last_ckpt_wall = time.perf_counter()
         m = self.sim.model
         self.log.info(f"psph {__version__}: {self.sim.n_global()} particles "
                       f"({self.sim.n_fluid0} fluid, {self.sim.n_wall0} wall) on {comm.size} rank(s); {m.summary()}")
+        if self.sim.open_bc is not None:
+            self.log.info(f"open boundaries: {self.sim.open_bc.describe()}")
 
     # ------------------------------------------------------------------ output
     def attrs(self) -> dict:
@@ -189,6 +210,10 @@ class Runner:
                "kinetic_energy": c["kinetic_energy"], "n_fluid": c["n_fluid"], "mass_out": c["mass_out"]}
         for a, p in enumerate(c["momentum"]):
             row[f"momentum_{'xyz'[a]}"] = p
+        if self.sim.open_bc is not None:
+            row.update(self.sim.open_bc.diagnostics())
+        if self.sim.open_bc is not None:
+            row.update(self.sim.open_bc.diagnostics())
         if self.comm.rank == 0:
             new = not self.diag_path.exists()
             with open(self.diag_path, "a", newline="") as fh:
@@ -205,6 +230,10 @@ class Runner:
         meta = {"state": self.sim.state_dict(), "next_snapshot": self.next_snapshot,
                 "snap_index": self.snap_index, "physics_hash": self.phash, "psph_version": __version__,
                 "config": dump(self.cfg)}
+        if self.bubbles is not None:
+            meta["bubbles"] = self.bubbles.state_dict()
+        if self.bubbles is not None:
+            meta["bubbles"] = self.bubbles.state_dict()
         path = write_checkpoint(self.comm, self.ckpt_dir, self.sim.step, self.sim.P, meta,
                                 keep=self.cfg["output"]["keep_checkpoints"])
         self.last_ckpt_wall = time.perf_counter()
@@ -220,6 +249,10 @@ class Runner:
         if self.snap_index == 0 and sim.t >= self.next_snapshot:
             self.snapshot()
             self.next_snapshot += self.every
+        if self.bubbles is not None:
+            self.bubbles.maybe_sample(sim)
+        if self.bubbles is not None:
+            self.bubbles.maybe_sample(sim)
         n = sim.n_global()
         steps_left_est = None
         prog = Progress(comm.rank, sim.t, self.t_end, n, every_steps=cfg["output"]["log_every"])
@@ -235,6 +268,8 @@ class Runner:
                 step_wall = 0.9 * step_wall + 0.1 * (time.perf_counter() - t0) if sim.step > 1 else \
                     time.perf_counter() - t0
                 prog.update(sim.step, sim.t, sim.dt, sim.integrator.last_limit, sim.P.n_real * comm.size)
+                if self.bubbles is not None:
+                    self.bubbles.maybe_sample(sim)
                 snap_written = False
                 if sim.t >= self.next_snapshot * (1 - 1e-12):
                     self.snapshot()
@@ -258,6 +293,8 @@ class Runner:
                     self.checkpoint()
                     self.log.warning(f"checkpoint written; exit code {EXIT_CHECKPOINTED}: "
                                      f"continue with --restart latest")
+                    if self.bubbles is not None:
+                        self.bubbles.finish()
                     return EXIT_CHECKPOINTED
         finally:
             prog.close()
@@ -266,6 +303,8 @@ class Runner:
             self.snapshot()
         self.checkpoint()
         self.report()
+        if self.bubbles is not None:
+            self.bubbles.finish()
         return code
 
     def report(self) -> None:

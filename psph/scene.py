@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import open_boundaries
 from .domain import Domain
 from .expressions import evaluate
 from .geometry import build_shape, lattice
@@ -39,9 +40,28 @@ INTERFACE_FIELDS = (
 )
 
 
+# Fields of the diffuse interface (interface.model: diffuse) only.
+DIFFUSE_FIELDS = (
+    FieldSpec("C", np.dtype(np.float64), 0, "", "order parameter: +1 interface.liquid, -1 the other phase "
+                                                "(Cahn-Hilliard, psph/physics/diffuse.py)"),
+    FieldSpec("gC", np.dtype(np.float64), VECTOR, "1/m", "gradient of the order parameter"),
+    FieldSpec("phi", np.dtype(np.float64), 0, "Pa", "chemical potential (Eq. 14-15)"),
+)
+
+
 def model_fields(model: Model) -> tuple:
     """Fields the scene's optional terms need beyond the core ones."""
-    return INTERFACE_FIELDS if model.interface != "none" else ()
+    if model.interface == "csf":
+        return INTERFACE_FIELDS
+    if model.interface == "diffuse":
+        return DIFFUSE_FIELDS
+    return ()
+
+
+def initial_colour(model: Model, phase: np.ndarray) -> np.ndarray:
+    """Sharp initial colour from the phase: csf 1 / 0, diffuse +1 / -1."""
+    liquid = (phase == model.liquid).astype(np.float64)
+    return 2.0 * liquid - 1.0 if model.interface == "diffuse" else liquid
 
 
 @dataclass
@@ -95,10 +115,16 @@ def generate(cfg: dict, model: Model) -> SceneParticles:
 
     # ---- fluid blocks, in order; a point belongs to the first block containing it
     free = inside & ~in_solid
+    # Inflow buffers (psph/open_boundaries.py) take their lattice points before
+    # every fluid block and are filled after them, as extra blocks.
+    buffers = open_boundaries.buffer_blocks(cfg, model, pts, free) if cfg.get("inflow") else []
+    for buf in buffers:
+        free &= ~buf["mask"]
+    blocks = list(cfg["fluid"]) + buffers
     fluid_idx, fluid_phase, fluid_block = [], [], []
-    for b, blk in enumerate(cfg["fluid"]):
+    for b, blk in enumerate(blocks):
         shape = build_shape(blk["shape"], dim)
-        sel = free & shape.contains(pts)
+        sel = blk["mask"] if "mask" in blk else free & shape.contains(pts)
         idx = np.flatnonzero(sel)
         free[idx] = False
         fluid_idx.append(idx)
@@ -166,7 +192,7 @@ def generate(cfg: dict, model: Model) -> SceneParticles:
     data["x"] = np.concatenate([xf, xw]).reshape(n, dim)
     v = np.zeros((n, dim))
     p = np.zeros(n)
-    for b, blk in enumerate(cfg["fluid"]):
+    for b, blk in enumerate(blocks):
         sel = np.flatnonzero(fblock == b)
         if sel.size == 0:
             continue
@@ -188,8 +214,9 @@ def generate(cfg: dict, model: Model) -> SceneParticles:
     phase = np.concatenate([fphase, np.full(nw, wall_phase, dtype=np.int8)])
     data["phase"] = phase
     if model.interface != "none":
-        # Walls carry the ambient phase's colour; csf leaves them out of its sums anyway.
-        data["C"] = (phase == model.liquid).astype(np.float64)
+        # Walls carry the ambient phase's colour; csf leaves them out of its sums anyway,
+        # diffuse overwrites it every step with the wetting colour (diffuse.wall_colour).
+        data["C"] = initial_colour(model, phase)
     data["slip"] = np.concatenate([np.zeros(nf, np.int8)] + ([np.concatenate(wslip)] if nw else []))
     rho0 = model.rho0[phase]
     # Initial density from the initial pressure through the inverse EOS.
@@ -204,6 +231,8 @@ def generate(cfg: dict, model: Model) -> SceneParticles:
     vol = np.full(n, dx ** dim)
     data["m"] = rho * vol
     data["vol"] = vol
+    if open_boundaries.enabled(cfg):
+        data["zone"] = open_boundaries.scene_zones(cfg, fblock, nw)
 
     dom = Domain(tuple(ext_lo), tuple(ext_hi), tuple(bool(q) for q in periodic))
     open_faces = [

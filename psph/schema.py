@@ -45,6 +45,75 @@ WALL_BLOCK = Section(
     doc="a wall",
 )
 
+# ---- open boundaries and bubble diagnostics (psph/open_boundaries.py, psph/diagnostics/bubbles.py)
+INFLOW_BLOCK = Section(
+    {
+        "shape": Key("any", doc="the buffer: {box: ...} (3D also {cylinder: ...} along the direction axis, finite lo/hi); "
+                                "its lattice points are filled with buffer particles before any fluid block; at least "
+                                "the kernel support plus one spacing long along the direction"),
+        "direction": Key("choice", choices=FACES, doc="flow direction, as the buffer face the particles leave through "
+                                                      "(y+: along +y; new layers appear at the opposite face)"),
+        "phase": Key("str", doc="phase of the injected particles (a name in 'phases')"),
+        "flow_rate": Key("expr", default=None, nullable=True, unit="m^3/s (2D: m^2/s)",
+                         doc="volumetric flow rate Q (number or expression of params); speed = Q / (N dx^(dim-1)) "
+                             "with N the lattice points of one layer, so the injected particle volume is Q t "
+                             "exactly; give flow_rate or velocity"),
+        "velocity": Key("expr", default=None, nullable=True, unit="m/s",
+                        doc="speed of the buffer along 'direction' (number or expression of params), instead of flow_rate"),
+        "pressure": Key("expr", default=0.0, unit="Pa",
+                        doc="gauge pressure of the buffer particles (their density is the EOS density of it): the "
+                            "pressure the injected fluid meets at the buffer exit, e.g. the hydrostatic head of a pool "
+                            "(number or expression of params)"),
+    },
+    doc="an inflow buffer: particles moved rigidly at the prescribed speed; a new layer at the entry whenever the last "
+        "one has advanced one spacing (global ids from a counter kept in checkpoints); ordinary fluid past the exit",
+)
+
+OUTFLOW_BLOCK = Section(
+    {
+        "shape": Key("any", doc="the outlet zone: {box: ...} (3D also {cylinder: ...} along the direction axis); at "
+                                "least the kernel support plus one spacing thick along the direction"),
+        "direction": Key("choice", choices=FACES, doc="the zone face particles leave through (and are removed at)"),
+        "phases": Key("list", default=[], item=Key("str"),
+                      doc="phases whose particles join the zone (e.g. the gas of a headspace); []: every phase"),
+        "flow_rate": Key("expr", default=None, nullable=True, unit="m^3/s (2D: m^2/s)",
+                         doc="volumetric rate withdrawn: speed = Q / the zone's geometric cross-section (number or "
+                             "expression of params); give flow_rate or velocity"),
+        "velocity": Key("expr", default=None, nullable=True, unit="m/s",
+                        doc="speed of the zone along 'direction' (number or expression of params), instead of flow_rate"),
+        "pressure": Key("expr", default=0.0, nullable=True, unit="Pa",
+                        doc="density.method continuity: the zone particles' density is held at the EOS density of "
+                            "this gauge pressure (a pressure reservoir); null: not held; unused with summation"),
+    },
+    doc="an outlet zone: fluid particles of the selected phases entering it move with the prescribed velocity "
+        "and are removed (mass accounted in mass_out) at its exit face",
+)
+
+BUBBLES = Section(
+    {
+        "enabled": Key("bool", default=False, doc="track bubbles: connected components of gas particles"),
+        "phase": Key("str", default=None, nullable=True,
+                     doc="the gas phase; null: the phase that is not interface.liquid"),
+        "region": Key("any", default=None, nullable=True,
+                      doc="shape: only gas particles inside it count (e.g. the pool above the plate, below the "
+                          "headspace); null: the whole domain. Inflow buffer and outlet zone particles never count"),
+        "orifice": Key("any", default=None, nullable=True,
+                       doc="shape: a component with a particle inside is the bubble attached to the orifice; null: "
+                           "no attached bubble (no detachment detection)"),
+        "link": Key("float", default=1.5, gt=0, unit="dx",
+                    doc="particles closer than link * dx belong to one component"),
+        "min_particles": Key("int", default=3, min=1, doc="components with fewer particles are ignored"),
+        "every": Key("float", default=None, nullable=True, gt=0, unit="s",
+                     doc="simulated time between samples; null: output.snapshot_every / 10"),
+        "plot": Key("bool", default=True,
+                    doc="write bubbles.png and a picture of the gas at each detachment (matplotlib; skipped with "
+                        "a message when it is missing)"),
+    },
+    doc="bubble diagnostics (psph/diagnostics/bubbles.py): bubbles.csv, bubble_components.csv, "
+        "detachments.csv, PNG plots in the output folder",
+)
+
+
 SCHEMA = Section(
     {
         "name": Key("str", default="psph-run", doc="run name, used for the default output folder"),
@@ -102,22 +171,46 @@ SCHEMA = Section(
         ),
         "interface": Section(
             {
-                "model": Key("choice", default="none", choices=("none", "csf"),
-                             doc="surface tension between two phases; csf: sharp interface, colour = phase "
-                                 "(basic SPH, Eq. 12-13, Morris 2000); none: nothing of it is built"),
+                "model": Key("choice", default="none", choices=("none", "csf", "diffuse"),
+                             doc="two-phase interface model. csf: sharp interface, colour = phase (basic SPH, "
+                                 "Eq. 12-13, Morris 2000); diffuse: Cahn-Hilliard order parameter C in [-1, 1] "
+                                 "(DI-SPH, Eq. 14-25); none: nothing of either is built"),
                 "sigma": Key("float", default=0.0, min=0, unit="N/m", doc="surface tension coefficient"),
                 "liquid": Key("str", default=None, nullable=True,
-                              doc="the phase of colour 1 (the other phase has colour 0)"),
-                "form": Key("choice", default="stress", choices=("stress", "curvature"),
-                            doc="stress: divergence of the capillary stress (momentum-conserving, Hu & Adams "
-                                "2006); curvature: sigma kappa grad C (CSF, Adami et al. 2010 curvature)"),
+                              doc="the phase of colour 1 (csf: the other phase has colour 0; diffuse: C = -1)"),
+                "form": Key("choice", default="stress", choices=("stress", "curvature", "potential"),
+                            doc="capillary force. stress: divergence of the capillary stress, momentum-conserving "
+                                "(csf: Hu & Adams 2006; diffuse: Korteweg stress kappa grad C grad C); "
+                                "curvature (csf only): sigma kappa grad C (CSF, Adami et al. 2010 curvature); "
+                                "potential (diffuse only): -C grad phi, paper Eq. 18 (a body force: not momentum-conserving, but zero at "
+                                "the discrete equilibrium; the physical pressure is then p + C phi)"),
+                "width": Key("float", default=None, nullable=True, unit="m", gt=0,
+                             doc="diffuse: interface width eps (profile tanh(x / (sqrt 2 eps)), C in [-0.9, 0.9] "
+                                 "over 4.16 eps); null: the smoothing length h (the kernel must resolve the profile)"),
+                "mobility": Key("float", default=None, nullable=True, unit="m^4/(N s)", gt=0,
+                                doc="diffuse: Cahn-Hilliard mobility M (dC/dt = M lap phi); null: the largest M whose "
+                                    "explicit Cahn-Hilliard limit does not bind below the acoustic one (logged)"),
+                "laplacian": Key("choice", default="brookshaw", choices=("brookshaw", "second_derivative"),
+                                 doc="diffuse: SPH Laplacian of C and phi. brookshaw: first-derivative form "
+                                     "(Brookshaw 1985 / Morris 1997); second_derivative: kernel Laplacian W'' + "
+                                     "(d-1) W'/r, the paper's Eq. 15/17"),
+                "contact_angle": Key("float", default=90.0, min=0, max=180, unit="deg",
+                                     doc="diffuse: static contact angle at walls, measured through the liquid "
+                                         "(wetting condition, Eq. 23; k_w = cos theta)"),
+                "relax_time": Key("float", default=5.0, min=0,
+                                  doc="diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the "
+                                      "equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) "
+                                      "for this many interface times eps^2 / (M beta); 0: start sharp"),
             },
-            doc="two-phase surface tension (psph/physics/csf.py)",
+            doc="two-phase interface (psph/physics/csf.py, psph/physics/diffuse.py)",
         ),
         "body_force": Key("vector", default=None, nullable=True, length="dim", unit="m/s^2",
                           doc="body force per unit mass, gravity included (default 0)"),
         "fluid": ListOf(FLUID_BLOCK, doc="fluid regions, filled on the lattice in order (a later block does not overwrite)", min_items=1),
         "walls": ListOf(WALL_BLOCK, doc="walls (dummy particles, Adami, Hu & Adams 2012)"),
+        "inflow": ListOf(INFLOW_BLOCK, doc="inflow buffers (psph/open_boundaries.py)"),
+        "outflow": ListOf(OUTFLOW_BLOCK, doc="outlet zones (psph/open_boundaries.py); faces without walls are "
+                                             "open anyway: particles leaving through them are removed"),
         "wall_repulsion": Section(
             {
                 "enabled": Key("bool", default=False, doc="Lennard-Jones repulsion from wall particles (Eq. 10)"),
@@ -154,6 +247,9 @@ SCHEMA = Section(
                 "viscous_factor": Key("float", default=0.125, gt=0, max=1, doc="dt <= f h^2 / nu"),
                 "force_factor": Key("float", default=0.25, gt=0, max=1, doc="dt <= f sqrt(h / |a|)"),
                 "dt_max": Key("float", default=None, nullable=True, unit="s", gt=0, doc="upper bound on dt"),
+                "cahn_hilliard_factor": Key("float", default=0.5, gt=0, max=1,
+                                            doc="interface.model diffuse: safety factor of the explicit "
+                                                "Cahn-Hilliard limit (1: the stability bound)"),
                 "max_steps": Key("int", default=None, nullable=True, min=0, doc="stop after this many steps (whole run)"),
             },
             doc="time stepping (explicit midpoint predictor-corrector)",
@@ -182,6 +278,7 @@ SCHEMA = Section(
             },
             doc="domain decomposition",
         ),
+        "diagnostics": Section({"bubbles": BUBBLES}, doc="optional run-time diagnostics (off unless enabled)"),
     }
 )
 
@@ -252,6 +349,13 @@ def physical_checks(cfg: dict, ctx) -> None:
                                                      f"got {itf['liquid']!r}")
         if not itf["sigma"] > 0.0:
             raise ctx.error(("interface", "sigma"), f"must be > 0 with interface.model '{itf['model']}'")
+        allowed = {"csf": ("stress", "curvature"), "diffuse": ("stress", "potential")}[itf["model"]]
+        if itf["form"] not in allowed:
+            raise ctx.error(("interface", "form"), f"'{itf['form']}' is not a form of interface.model "
+                                                   f"'{itf['model']}' (one of: {', '.join(allowed)})")
+        if itf["model"] == "diffuse" and itf["width"] is not None and itf["width"] < 0.5 * cfg["resolution"]["dx"]:
+            raise ctx.error(("interface", "width"), f"{itf['width']:g} m is under half the particle spacing "
+                                                    f"({cfg['resolution']['dx']:g} m): the profile cannot be resolved")
     ax = cfg["parallel"]["axis"]
     if ax is not None and ax >= dim:
         raise ctx.error(("parallel", "axis"), f"must be < dim = {dim}, got {ax}")
@@ -259,3 +363,12 @@ def physical_checks(cfg: dict, ctx) -> None:
         cfg["output"]["dir"] = f"runs/{cfg['name']}"
     if cfg["output"]["snapshot_every"] is None:
         cfg["output"]["snapshot_every"] = (t["end"] - t["start"]) / 10.0
+    _open_boundary_and_diagnostics_checks(cfg, ctx)
+
+
+def _open_boundary_and_diagnostics_checks(cfg: dict, ctx) -> None:
+    from .diagnostics.bubbles import check_config as check_bubbles
+    from .open_boundaries import check_config as check_open
+
+    check_open(cfg, ctx)
+    check_bubbles(cfg, ctx)

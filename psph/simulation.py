@@ -12,6 +12,7 @@ import time
 import numpy as np
 
 from . import log
+from . import open_boundaries
 from .integrate import MidpointIntegrator
 from .model import build_model
 from .scene import generate, load_into, make_particles, model_fields
@@ -52,7 +53,7 @@ class Simulation:
             self.decomp = SlabDecomposition.balanced(comm, self.domain, pos, axis=ax, min_width=self.radius)
             self.decomp.check(self.radius, periodic=self.domain.periodic[ax])
             own = np.flatnonzero(self.decomp.owner(scene.data["x"][:, ax]) == comm.rank)
-            self.P = make_particles(m.dim, extra=model_fields(m))
+            self.P = make_particles(m.dim, extra=model_fields(m) + open_boundaries.fields(cfg))
             load_into(self.P, scene, own)
             self.t = cfg["time"]["start"]
             self.step = 0
@@ -71,16 +72,30 @@ class Simulation:
             self.step = state["step"]
             self.mass_out = state.get("mass_out", 0.0)
             self.n_removed = state.get("n_removed", 0)
+            if open_boundaries.enabled(cfg) and not self.P.has("zone"):
+                raise ValueError("the checkpoint has no 'zone' field: it was not written by a scene with "
+                                 "inflow/outflow")
+        # Inflow buffers and outlet zones (psph/open_boundaries.py); None without them.
+        self.open_bc = open_boundaries.OpenBoundaries(cfg, m, scene) if open_boundaries.enabled(cfg) else None
+        if self.open_bc is not None and state is not None:
+            self.open_bc.load_state(state.get("open_boundaries"))
         del scene
         if m.interface != "none" and not self.P.has("C"):
             # Restart from a run without the interface fields: the colour follows from the phase.
             for spec in model_fields(m):
                 self.P.add_field(spec)
-            self.P.real("C")[:] = self.P.real("phase") == m.liquid
+            from .scene import initial_colour
+
+            self.P.real("C")[:] = initial_colour(m, self.P.real("phase"))
         self._migrate = migrate
         self.has_walls = comm.sum(int((self.P.real("kind") == 1).sum())) > 0
         self.solver = Solver(m, comm, self.domain, self.decomp, self.has_walls)
         self.integrator = MidpointIntegrator(m, self.solver, comm)
+        if m.interface == "diffuse" and particles is None and m.relax_time > 0.0:
+            t0 = time.perf_counter()
+            n_relax = self.solver.relax_colour(self.P, m.relax_time)
+            self.log.info(f"diffuse interface: initial colour relaxed over {m.relax_time:g} interface times "
+                          f"({n_relax} Cahn-Hilliard steps, particles frozen, {time.perf_counter() - t0:.2f} s)")
         self.dt = 0.0
         self.rebalance_every = cfg["parallel"]["rebalance_every"]
         self.imbalance_threshold = cfg["parallel"]["imbalance_threshold"]
@@ -100,6 +115,7 @@ class Simulation:
             "n_removed": self.n_removed,
             "decomposition": self.decomp.to_dict(),
             "integrator": self.integrator.name,
+            **({"open_boundaries": self.open_bc.state_dict()} if self.open_bc is not None else {}),
         }
 
     def conserved(self) -> dict:
@@ -120,11 +136,17 @@ class Simulation:
     def advance(self, t_end: float) -> float:
         """One time step (not past t_end), then outflow, migration, checks."""
         t0 = time.perf_counter()
+        if self.open_bc is not None:
+            self.open_bc.before_step(self.P)
         dt = self.integrator.step(self.P, self.t, t_end)
         self.t += dt
         self.step += 1
         self.dt = dt
-        self._remove_outflow()
+        removed = (0.0, 0)
+        if self.open_bc is not None:
+            res = self.open_bc.after_step(self.P, dt, self.decomp, self.comm.rank)
+            removed = (res.mass_removed, res.removed)
+        self._remove_outflow(removed)
         tm = time.perf_counter()
         self._migrate(self.comm, self.P, self.domain, self.decomp)
         self.solver.timers.add("migrate", time.perf_counter() - tm)
@@ -155,22 +177,29 @@ class Simulation:
         self.log.info(f"rebalanced at step {self.step}: imbalance (max/mean particles) {before:.3f} -> {after:.3f}")
         return True
 
-    def _remove_outflow(self) -> None:
-        """Fluid particles that left the box through an open face are removed."""
-        if not self.open_faces:
+    def _remove_outflow(self, removed=(0.0, 0)) -> None:
+        """Fluid particles that left the box through an open face are removed;
+        `removed` (mass, count) is what the outlet zones removed on this rank.
+        mass_out and n_removed are global (the same on every rank)."""
+        if not self.open_faces and self.open_bc is None:
             return
         P = self.P
-        x = P.real("x")
-        gone = np.zeros(P.n_real, dtype=bool)
-        lo, hi = self.domain.lo, self.domain.hi
-        for f in self.open_faces:
-            a = "xyz".index(f[0])
-            gone |= (x[:, a] < lo[a]) if f[1] == "-" else (x[:, a] > hi[a])
-        gone &= P.real("kind") == 0
-        if gone.any():
-            self.mass_out += float(P.real("m")[gone].sum())
-            self.n_removed += int(gone.sum())
-            P.keep_real(~gone)
+        mass, count = removed
+        if self.open_faces:
+            x = P.real("x")
+            gone = np.zeros(P.n_real, dtype=bool)
+            lo, hi = self.domain.lo, self.domain.hi
+            for f in self.open_faces:
+                a = "xyz".index(f[0])
+                gone |= (x[:, a] < lo[a]) if f[1] == "-" else (x[:, a] > hi[a])
+            gone &= P.real("kind") == 0
+            if gone.any():
+                mass += float(P.real("m")[gone].sum())
+                count += int(gone.sum())
+                P.keep_real(~gone)
+        tot = self.comm.sum_array(np.array([mass, float(count)]))
+        self.mass_out += float(tot[0])
+        self.n_removed += int(round(tot[1]))
 
     def _check_finite(self) -> None:
         P = self.P

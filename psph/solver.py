@@ -16,12 +16,19 @@ fields the next stage reads on ghosts:
   4. momentum (+ d rho/dt for the continuity equation);
   5. surface tension (interface.model: csf only): colour gradient n (then
      refresh n), capillary force added to the same accelerations.
+     Diffuse interface (interface.model: diffuse) instead, between 3 and 4:
+     walls also take the wetting colour (refreshed with the wall fields);
+     lap C, grad C -> chemical potential phi (then refresh phi, grad C);
+     the mixture viscosity (Eq. 25) feeds the momentum pass; the Korteweg
+     stress (or -C grad phi) is added to the accelerations and the
+     Cahn-Hilliard rate dC/dt is computed (psph/physics/diffuse.py).
 
 Terms the scene does not enable are not constructed (e.g. no artificial
 viscosity pass, no Lennard-Jones pass, no wall stage without walls).
 """
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -63,7 +70,15 @@ class Solver:
         self.refresh_walls = ["p", "rho", "vol", "vv"]
         # Surface tension: the colour C is constant (the phase) and copied at build;
         # the colour gradient is refreshed between its two passes.
-        self.refresh_csf = ["cn"] if model.interface != "none" else []
+        self.refresh_csf = ["cn"] if model.interface == "csf" else []
+        self.diffuse = model.interface == "diffuse"
+        self.ch_lambda = 0.0  # Gershgorin radius of the SPH Laplacian, last evaluation (diffuse)
+        if self.diffuse:
+            # C is transported: the corrector needs the new C on ghosts; walls get their
+            # wetting colour after the wall pass; phi (and grad C for the stress) after stage 3b.
+            self.refresh_state.append("C")
+            self.refresh_walls = self.refresh_walls + ["C"]
+            self.refresh_phi = ["phi", "gC"] if model.interface_form == "stress" else ["phi"]  # (phi: transport)
 
     def set_decomposition(self, decomp) -> None:
         self.halo.set_decomposition(decomp)
@@ -96,8 +111,9 @@ class Solver:
         self.timers.add("halo", time.perf_counter() - t0)
 
     # ------------------------------------------------------------------ RHS
-    def evaluate(self, P: Particles, a: np.ndarray, drho: np.ndarray | None) -> float:
-        """Accelerations (and d rho/dt) of the real particles; returns max |a|."""
+    def evaluate(self, P: Particles, a: np.ndarray, drho: np.ndarray | None, dC: np.ndarray | None = None) -> float:
+        """Accelerations (and d rho/dt, and dC/dt for the diffuse interface) of the
+        real particles; returns max |a|."""
         m = self.model
         n_real, n = P.n_real, P.n
         A = P.arrays
@@ -133,6 +149,11 @@ class Solver:
             walls.extrapolate(n_real, self.offsets, self.nbr, w, A["x"], A["v"], A["kind"], A["phase"],
                               A["slip"], A["rho"], A["p"], A["m"], A["vwall"], m.body_force,
                               m.rho0, m.B, m.gamma, m.p_background, m.dim, A["vv"], A["vol"])
+            if self.diffuse:
+                from .physics import diffuse
+
+                diffuse.wall_colour(n_real, self.offsets, self.nbr, w, A["x"], A["kind"], A["C"], m.cos_theta,
+                                    m.eps, m.dim, A["C"])
             t3 = time.perf_counter()
             self.halo.refresh(P, self.refresh_walls)
             t4 = time.perf_counter()
@@ -140,18 +161,29 @@ class Solver:
             self.timers.add("halo", t4 - t3)
             t2 = t4
 
+        t_di = 0.0
+        if self.diffuse:
+            t_di = time.perf_counter()
+            prop, mu, c = self._diffuse_potential(P)
+            t_di = time.perf_counter() - t_di
+        else:
+            prop, mu, c = A["phase"], m.mu, m.c
         amax2 = momentum.accelerate(n_real, self.offsets, self.nbr, f, A["x"], A["v"], A["vv"], A["kind"],
-                                    A["phase"], A["slip"], A["m"], A["rho"], A["p"], A["vol"], m.mu,
-                                    m.body_force, m.alpha, m.h, m.c, m.dim, a)
+                                    prop, A["slip"], A["m"], A["rho"], A["p"], A["vol"], mu,
+                                    m.body_force, m.alpha, m.h, c, m.dim, a)
         if m.wall_repulsion and self.has_walls:
             walls.lennard_jones(n_real, self.offsets, self.nbr, A["x"], A["kind"], m.dx, m.lj_strength, m.dim, a)
             fl_r = A["kind"][:n_real] == 0
             amax2 = float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
         t_st = 0.0
-        if m.interface != "none":
+        if m.interface == "csf":
             t_st = time.perf_counter()
             amax2 = self._surface_tension(P, f, a)
             t_st = time.perf_counter() - t_st
+        elif self.diffuse:
+            t_st = time.perf_counter()
+            amax2 = self._diffuse_force(P, f, a, dC)
+            t_st = time.perf_counter() - t_st + t_di
         if drho is not None:
             density.continuity(n_real, self.offsets, self.nbr, f, A["x"], A["v"], A["vwall"], A["kind"],
                                A["rho"], A["vol"], m.dim, drho)
@@ -189,3 +221,100 @@ class Solver:
         self.timers.add("csf", (t1 - t0) + (t3 - t2))
         self.timers.add("halo", t2 - t1)
         return amax2
+
+    # ------------------------------------------------------------------ diffuse interface
+    def _diffuse_potential(self, P: Particles):
+        """Stage 3b (psph/physics/diffuse.py): lap C, grad C, phi (refreshed on ghosts);
+        returns the (index, viscosity, sound speed) tables of the momentum pass: per
+        particle, with the mixture viscosity of Eq. 25."""
+        from .physics import diffuse
+
+        m = self.model
+        A = P.arrays
+        n_real, n = P.n_real, P.n
+        t0 = time.perf_counter()
+        lap = np.empty(n_real)
+        diffuse.colour_derivatives(n_real, self.offsets, self.nbr, self._fbuf, A["x"], A["kind"], A["C"],
+                                   A["vol"], m.kid, m.h, m.dim, m.laplacian, lap, A["gC"])
+        diffuse.chemical_potential(n_real, A["kind"], A["C"], lap, m.beta, m.kappa, A["phi"])
+        t1 = time.perf_counter()
+        self.halo.refresh(P, self.refresh_phi)
+        t2 = time.perf_counter()
+        mu = np.empty(n)
+        liq = m.liquid
+        gas = 1 - liq
+        diffuse.mixture_viscosity(n, A["kind"], A["phase"], A["C"], float(m.mu[liq]), float(m.mu[gas]), liq, mu)
+        # The momentum pass indexes its viscosity and sound-speed tables by this array:
+        # the phase for sharp models, here the particle itself (per-particle viscosity).
+        index = np.arange(n, dtype=np.int64)
+        c = m.c[A["phase"][:n]]
+        t3 = time.perf_counter()
+        self.timers.add("diffuse", (t1 - t0) + (t3 - t2))
+        self.timers.add("halo", t2 - t1)
+        return index, mu, c
+
+    def _diffuse_force(self, P: Particles, f: np.ndarray, a: np.ndarray, dC: np.ndarray | None) -> float:
+        """Stage 4b: capillary force of the diffuse interface and dC/dt; returns max |a|^2."""
+        from .physics import csf, diffuse
+
+        m = self.model
+        A = P.arrays
+        n_real = P.n_real
+        if m.interface_form == "stress":
+            q = np.empty((P.n, 3, 3))
+            diffuse.volume_stress(P.n, A["kind"], A["vol"], A["gC"], m.kappa, m.dim, q)
+            csf.stress_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q, m.dim, a)
+        else:
+            diffuse.potential_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["C"], A["phi"],
+                                    A["rho"], A["vol"], m.dim, a)
+        out = dC if dC is not None else np.empty(n_real)
+        self.ch_lambda = diffuse.transport(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["phi"],
+                                           A["vol"], m.kid, m.h, m.dim, m.laplacian, m.mobility, out)
+        fl_r = A["kind"][:n_real] == 0
+        return float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
+
+    def relax_colour(self, P: Particles, interface_times: float) -> int:
+        """Fresh start of a diffuse scene: relax the sharp initial colour towards the
+        equilibrium profile with the Cahn-Hilliard equation alone (particles frozen,
+        forward Euler in pseudo-time at the explicit limit); returns the step count.
+        Conserves the sum of C like the transport in a step does."""
+        from .physics import diffuse
+        from .kernels.smoothing import pair_wf_into
+
+        m = self.model
+        if interface_times <= 0.0:
+            return 0
+        self.prepare(P)
+        A = P.arrays
+        n_real = P.n_real
+        npair = self.nbr.shape[0]
+        w, f = np.empty(npair), np.empty(npair)
+        pair_wf_into(m.kid, m.dim, m.h, A["x"], self.offsets, self.nbr, n_real, w, f)
+        fl = A["kind"][:P.n] == 0
+        A["vol"][:P.n][fl] = A["m"][:P.n][fl] / A["rho"][:P.n][fl]
+        lap = np.empty(n_real)
+        dC = np.empty(n_real)
+        lam = self.comm.max(m.lattice_lambda)
+        dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
+        steps = int(math.ceil(interface_times * m.interface_time / dt))
+        has_walls = self.has_walls
+        for _ in range(steps):
+            if has_walls:
+                diffuse.wall_colour(n_real, self.offsets, self.nbr, w, A["x"], A["kind"], A["C"], m.cos_theta,
+                                    m.eps, m.dim, A["C"])
+                self.halo.refresh(P, ["C"])
+            diffuse.colour_derivatives(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["C"], A["vol"],
+                                       m.kid, m.h, m.dim, m.laplacian, lap, A["gC"])
+            diffuse.chemical_potential(n_real, A["kind"], A["C"], lap, m.beta, m.kappa, A["phi"])
+            self.halo.refresh(P, ["phi"])
+            lam_now = diffuse.transport(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["phi"], A["vol"],
+                                        m.kid, m.h, m.dim, m.laplacian, m.mobility, dC)
+            fl_r = A["kind"][:n_real] == 0
+            A["C"][:n_real][fl_r] += dt * dC[fl_r]
+            self.halo.refresh(P, ["C"])
+            lam_now = self.comm.max(lam_now)  # (collective on every rank, every step)
+            if lam_now > lam:  # (disordered start) stay inside the stability bound
+                lam = lam_now
+                dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
+        P.clear_ghosts()
+        return steps

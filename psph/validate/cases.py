@@ -216,9 +216,11 @@ CASES: dict[str, Case] = {
         error_metric="pressure_error"),
 }
 
-from .two_phase import CASES as _TWO_PHASE  # noqa: E402  (two-phase cases: static_drop, square_drop)
+from .hard_cases import CASES as _HARD  # noqa: E402  (bubble_rest, viscous_drop, filament)
+from .two_phase import CASES as _TWO_PHASE  # noqa: E402  (static_drop(_3d), square_drop, oscillating_drop(_3d))
 
 CASES.update(_TWO_PHASE)
+CASES.update(_HARD)
 
 
 def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:

@@ -1,20 +1,38 @@
-"""Two-phase validation cases: surface tension (interface.model: csf).
+"""Two-phase validation cases: surface tension, either interface model.
 
-static_drop: a 2D drop of radius R = 0.25 at rest in the centre of a 1 x 1
-periodic box (VALIDATION.md, "Two phase, surface tension"): rho = 1 in both
-phases, nu = 0.05, sigma = 1, c0 = 20, h = 1.5 dx, so the Laplace jump is
-dp = sigma / R = 4 and the capillary number of the spurious currents is
+Every case takes ``--opt model=csf|diffuse`` (``python -m psph validate CASE
+--model ...``): csf is the sharp-interface "basic SPH" (colour = phase),
+diffuse the Cahn-Hilliard DI-SPH (psph/physics/diffuse.py).
+
+static_drop (2D) / static_drop_3d: a drop of radius R = 0.25 at rest in the
+centre of a periodic box (side 1 in 2D, 0.75 in 3D; VALIDATION.md, "Two
+phase, surface tension"): rho = 1 in both phases, nu = 0.05, sigma = 1,
+c0 = 20, h = 1.5 dx, so the Laplace jump is dp = sigma / R = 4 (2D) and
+2 sigma / R = 8 (3D); the capillary number of the spurious currents is
 Ca_s = mu max|u| / sigma.  The resolution N is the number of particles across
-the drop diameter (dx = 2R / N; N = 25 is VALIDATION.md's 50 across the box).
-Pressure starts at 0 everywhere: the jump is built by the capillary force.
+the drop diameter (dx = 2R / N).  Pressure starts at 0 everywhere: the jump is
+built by the capillary force.
 
 square_drop: a square of side 0.3 relaxes to a circle of the same area,
 R = 0.3 / sqrt(pi) = 0.1693, dp = sigma / R = 5.91 (VALIDATION.md): nu = 0.2,
 h = 1.3 dx, N particles across the square's side (N = 24: dx = 0.0125).
 
-Both take the options: form (stress | curvature), kernel, h_factor, end,
-background_pressure (default pb_factor sigma / h, pb_factor = 1), sound_speed,
-init_pressure (start with the Laplace pressure inside the drop; default off).
+oscillating_drop (2D): the velocity-started drop of Morris (2000): R = 0.2,
+rho = 1, nu = 0.05, sigma = 1, u = V0 (x/r0)(1 - y^2/(r0 r)) e^{-r/r0},
+v = -V0 (y/r0)(1 - x^2/(r0 r)) e^{-r/r0}, V0 = 10, r0 = 0.05, equal
+densities: Lamb's n = 2 period T = 2 pi sqrt(R^3 (rho_d + rho_o) / (6 sigma))
+= 0.3245.  oscillating_drop_3d: R = 0.2 in a periodic box of side 0.8, started
+with the n = 2 potential flow (inside Phi = A (x^2 - y^2), outside the
+matching decaying harmonic), T = 2 pi sqrt(R^3 (3 rho_d + 2 rho_o) / (24 sigma)).
+The period is measured from the zero crossings of I_xx - I_yy (second moments
+of the drop's particles), the damping rate from its successive extrema.
+
+Options: model (csf | diffuse), form (csf: stress | curvature; diffuse:
+stress | potential), kernel, h_factor, end, background_pressure (default
+pb_factor sigma / h, pb_factor = 1), sound_speed, init_pressure (start with
+the Laplace pressure inside the drop; default off); diffuse only: width (in
+units of dx, default h / dx), mobility, laplacian (brookshaw | second_derivative),
+relax_time.
 """
 from __future__ import annotations
 
@@ -24,31 +42,50 @@ import numpy as np
 
 from .cases import Case
 
-# Background pressure (eos.background_pressure) of both cases, p_b = PB_FACTOR sigma / h:
+# Background pressure (eos.background_pressure) of all cases, p_b = PB_FACTOR sigma / h:
 # the traceless capillary stress lowers p by about sigma |n| / 2, |n| ~ 1 / h, inside
 # the interface layer; p_b keeps the total pressure positive there (no tensile
 # clumping) and grows with the resolution like that dip.  See docs/model.md.
 PB_FACTOR = 1.0
+DEFAULT_MODEL = "csf"
 
 
-def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp):
+def _interface(opts, sigma, dx):
+    model = opts.get("model", DEFAULT_MODEL)
+    itf = {"model": model, "sigma": sigma, "liquid": "drop"}
+    if model == "diffuse":
+        itf["form"] = opts.get("form", "stress")
+        if "width" in opts:  # in units of dx (default: the model's, eps = h)
+            itf["width"] = float(opts["width"]) * dx
+        for key in ("mobility", "laplacian", "relax_time"):
+            if key in opts:
+                itf[key] = opts[key]
+    else:
+        itf["form"] = opts.get("form", "stress")
+    return itf
+
+
+def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, side=1.0, centred=False,
+                 drop_velocity=None, ambient_velocity=None):
     rho, sigma = 1.0, 1.0
     p_drop = float(dp) if opts.get("init_pressure", False) else None
     h = float(opts.get("h_factor", h_factor)) * dx
     pb = float(opts.get("background_pressure", float(opts.get("pb_factor", PB_FACTOR)) * sigma / h))
+    lo = -0.5 * side if centred else 0.0
     return {
         "name": name,
-        "dim": 2,
-        "domain": {"lo": [0.0, 0.0], "hi": [1.0, 1.0], "periodic": [True, True]},
+        "dim": dim,
+        "domain": {"lo": [lo] * dim, "hi": [lo + side] * dim, "periodic": [True] * dim},
         "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", h_factor)),
                        "kernel": opts.get("kernel", "cubic_spline")},
         "phases": {"ambient": {"rho0": rho, "mu": nu * rho}, "drop": {"rho0": rho, "mu": nu * rho}},
         "eos": {"sound_speed": float(opts.get("sound_speed", 20.0)),
                 "background_pressure": pb},
-        "interface": {"model": "csf", "sigma": sigma, "liquid": "drop", "form": opts.get("form", "stress")},
+        "interface": _interface(opts, sigma, dx),
         # The ambient phase is the first block (walls, if any, take its phase).
-        "fluid": [{"shape": {"difference": [{"all": True}, drop_shape]}, "phase": "ambient"},
-                  {"shape": drop_shape, "phase": "drop", "pressure": p_drop}],
+        "fluid": [{"shape": {"difference": [{"all": True}, drop_shape]}, "phase": "ambient",
+                   "velocity": ambient_velocity},
+                  {"shape": drop_shape, "phase": "drop", "pressure": p_drop, "velocity": drop_velocity}],
         "time": {"end": float(opts.get("end", end))},
     }
 
@@ -59,11 +96,59 @@ def _static_build(N, opts):
                         2.0 * R / N, 0.05, 1.5, 1.0, 1.0 / R)
 
 
+def _static3d_build(N, opts):
+    R, side = 0.25, 0.75
+    c = 0.5 * side
+    return _drop_config("static_drop_3d", N, opts, {"sphere": {"center": [c, c, c], "radius": R}},
+                        2.0 * R / N, 0.05, 1.5, 0.5, 2.0 / R, dim=3, side=side)
+
+
 def _square_build(N, opts):
     side = 0.3
     lo, hi = 0.5 - side / 2, 0.5 + side / 2
     return _drop_config("square_drop", N, opts, {"box": {"lo": [lo, lo], "hi": [hi, hi]}},
                         side / N, 0.2, 1.3, 1.0, math.sqrt(math.pi) / side)
+
+
+OSC_R = 0.2
+
+
+def _osc_period_2d(R=OSC_R, sigma=1.0, rho_d=1.0, rho_o=1.0, n=2):
+    return 2 * math.pi / math.sqrt((n ** 3 - n) * sigma / (R ** 3 * (rho_d + rho_o)))
+
+
+def _osc_period_3d(R=OSC_R, sigma=1.0, rho_d=1.0, rho_o=1.0, n=2):
+    return 2 * math.pi / math.sqrt(n * (n - 1) * (n + 1) * (n + 2) * sigma / (R ** 3 * ((n + 1) * rho_d + n * rho_o)))
+
+
+def _osc_build(N, opts):
+    """Morris (2000) velocity-started drop; the same field inside and outside."""
+    V0, r0 = float(opts.get("V0", 10.0)), 0.05
+    e = f"exp(-hypot(x, y) / {r0})"
+    vel = [f"{V0} * (x / {r0}) * (1 - y**2 / ({r0} * hypot(x, y))) * {e}",
+           f"-{V0} * (y / {r0}) * (1 - x**2 / ({r0} * hypot(x, y))) * {e}"]
+    return _drop_config("oscillating_drop", N, opts, {"circle": {"center": [0.0, 0.0], "radius": OSC_R}},
+                        2.0 * OSC_R / N, 0.05, 1.5, 3.0 * _osc_period_2d(), None, centred=True,
+                        drop_velocity=vel, ambient_velocity=vel)
+
+
+def _osc3d_build(N, opts):
+    """n = 2 potential flow: inside Phi = A (x^2 - y^2), outside Phi = B (x^2 - y^2) / r^5
+    with B = -(2/3) A R^5 (continuous normal velocity at r = R).  A sets an initial
+    deformation rate 2 A R ~ amp omega R (amp = 0.05 by default)."""
+    R = OSC_R
+    omega = 2 * math.pi / _osc_period_3d()
+    A = 0.5 * float(opts.get("amplitude", 0.05)) * omega
+    B = -2.0 / 3.0 * A * R ** 5
+    rr = "sqrt(x**2 + y**2 + z**2)"
+    inside = [f"{2 * A} * x", f"-{2 * A} * y", "0"]
+    q = f"(x**2 - y**2)"
+    outside = [f"{B} * (2 * x / {rr}**5 - 5 * {q} * x / {rr}**7)",
+               f"{B} * (-2 * y / {rr}**5 - 5 * {q} * y / {rr}**7)",
+               f"{B} * (-5 * {q} * z / {rr}**7)"]
+    return _drop_config("oscillating_drop_3d", N, opts, {"sphere": {"center": [0.0, 0.0, 0.0], "radius": R}},
+                        2.0 * R / N, 0.05, 1.5, 2.0 * _osc_period_3d(), None, dim=3, side=0.8, centred=True,
+                        drop_velocity=inside, ambient_velocity=outside)
 
 
 # --------------------------------------------------------------------------- measurements
@@ -72,32 +157,53 @@ def _gather(sim, *arrays):
 
 
 def _drop_state(sim):
-    """Global positions, velocities, pressures, masses, colour of the fluid particles."""
+    """Global positions, velocities, pressures, masses and drop flags (phase = interface.liquid)
+    of the fluid particles."""
     P = sim.P
     fl = P.real("kind") == 0
-    x, v, p, m, c = _gather(sim, P.real("x")[fl], P.real("v")[fl], P.real("p")[fl] - sim.model.p_background,
-                            P.real("m")[fl], P.real("C")[fl])
-    return x, v, p, m, c
+    p = P.real("p")[fl] - sim.model.p_background
+    if sim.model.interface == "diffuse" and sim.model.interface_form == "potential":
+        # -C grad phi: the physical pressure is p + C phi (psph/physics/diffuse.py).
+        p = p + P.real("C")[fl] * P.real("phi")[fl]
+    x, v, p, m, ph = _gather(sim, P.real("x")[fl], P.real("v")[fl], p, P.real("m")[fl], P.real("phase")[fl])
+    return x, v, p, m, ph == sim.model.liquid
+
+
+def _colour_sum(sim):
+    """Sum of C over the fluid particles (diffuse: conserved by the Cahn-Hilliard transport)."""
+    P = sim.P
+    fl = P.real("kind") == 0
+    return sim.comm.sum(float(P.real("C")[fl].sum()))
 
 
 def _observe(sim, history, opts):
-    """(t, Ca_s, |total momentum| / (M max|u|), pressure jump) every observe_every steps."""
-    x, v, p, m, c = _drop_state(sim)
+    """(t, Ca_s, |total momentum| / (M max|u|), |momentum|, pressure jump, I_xx - I_yy, sum C)
+    every observe_every steps."""
+    x, v, p, m, drop = _drop_state(sim)
+    if drop.sum() > (~drop).sum():  # (a bubble of the other phase: measure about it)
+        drop = ~drop
     speed = np.sqrt((v ** 2).sum(axis=1))
     umax = float(speed.max()) if speed.size else 0.0
     mu = float(sim.model.mu[sim.model.liquid])
     mom = np.linalg.norm((m[:, None] * v).sum(axis=0))
     mom_rel = float(mom / (m.sum() * umax)) if umax > 0 else 0.0
-    jump = _jump(x, p, c, sim.model.dx)[0]
-    history.append((sim.t, mu * umax / sim.model.sigma, mom_rel, float(mom), jump))
+    jump = _jump(x, p, drop, sim.model.dx, sim.model.dim)[0]
+    xd = x[drop] - x[drop].mean(axis=0)
+    ixy = float((xd[:, 0] ** 2).mean() - (xd[:, 1] ** 2).mean())
+    csum = _colour_sum(sim) if sim.model.interface == "diffuse" else 0.0
+    history.append((sim.t, mu * umax / sim.model.sigma, mom_rel, float(mom), jump, ixy, csum))
 
 
-def _jump(x, p, c, dx):
+def _equivalent_radius(n_drop, dx, dim):
+    return math.sqrt(n_drop * dx * dx / math.pi) if dim == 2 else (3.0 * n_drop * dx ** 3 / (4.0 * math.pi)) ** (1 / 3)
+
+
+def _jump(x, p, drop, dx, dim=2):
     """Pressure jump: mean p inside r < R_e/2 minus mean p outside r > 1.5 R_e (about the
-    drop's centroid; R_e from the drop's volume, N_drop dx^2 = pi R_e^2); returns (jump, R_e)."""
-    drop = c > 0.5
+    drop's centroid; R_e from the drop's volume, N_drop dx^d = pi R_e^2 or 4/3 pi R_e^3);
+    returns (jump, R_e)."""
     centre = x[drop].mean(axis=0)
-    Re = math.sqrt(drop.sum() * dx * dx / math.pi)
+    Re = _equivalent_radius(int(drop.sum()), dx, dim)
     r = np.sqrt(((x - centre) ** 2).sum(axis=1))
     inside = r < 0.5 * Re
     outside = r > 1.5 * Re
@@ -121,17 +227,37 @@ def _interface_radii(x, drop, dx):
     return np.sqrt(((mid - centre) ** 2).sum(axis=1))
 
 
-def _measure(sim, history, opts, R_nominal):
-    sigma = sim.model.sigma
-    x, v, p, m, c = _drop_state(sim)
-    jump, Re = _jump(x, p, c, sim.model.dx)
-    ref = sigma / Re
+def _common(sim, history):
     t = np.array([h[0] for h in history])
     ca = np.array([h[1] for h in history])
+    out = {
+        "momentum_rel_max": float(max(h[2] for h in history)),
+        "momentum_abs_max": float(max(h[3] for h in history)),
+        "t_end": sim.t,
+    }
+    series = {"t": t.tolist(), "spurious_ca": ca.tolist(), "pressure_jump": [h[4] for h in history],
+              "momentum_abs": [h[3] for h in history]}
+    if sim.model.interface == "diffuse":
+        cs = np.array([h[6] for h in history])
+        scale = max(float(np.abs(cs).max()), 1.0)
+        out["colour_sum_drift"] = float(np.abs(cs - cs[0]).max() / scale)
+        out["mobility"] = sim.model.mobility
+        out["interface_width"] = sim.model.eps
+        series["colour_sum"] = cs.tolist()
+    return t, ca, out, series
+
+
+def _measure(sim, history, opts, R_nominal):
+    sigma = sim.model.sigma
+    dim = sim.model.dim
+    x, v, p, m, drop = _drop_state(sim)
+    jump, Re = _jump(x, p, drop, sim.model.dx, dim)
+    ref = (dim - 1) * sigma / Re
+    ref_nominal = (dim - 1) * sigma / R_nominal
+    t, ca, out, series = _common(sim, history)
     late = t >= 0.5 * t[-1]
     jumps = np.array([h[4] for h in history])
     jump_mean = float(jumps[late].mean())  # the acoustic ringing of WCSPH averaged out
-    drop = c > 0.5
     r_if = _interface_radii(x, drop, sim.model.dx)
     # Spurious currents near the interface only (|r - R_e| < 2 h): the bulk far from the
     # drop also moves while the initial square lattice relaxes (pairs of lattice defects).
@@ -139,37 +265,103 @@ def _measure(sim, history, opts, R_nominal):
     near = np.abs(rr - Re) < 2.0 * sim.model.h
     speed = np.sqrt((v ** 2).sum(axis=1))
     mu = float(sim.model.mu[sim.model.liquid])
-    return {
+    # Decay of the spurious currents: mean Ca over the last quarter against the second quarter.
+    q2 = (t >= 0.25 * t[-1]) & (t < 0.5 * t[-1])
+    q4 = t >= 0.75 * t[-1]
+    out.update({
         "laplace_error": abs(jump_mean - ref) / ref,
         "pressure_jump": jump_mean,
         "laplace_error_final": abs(jump - ref) / ref,
         "pressure_jump_reference": ref,
-        "laplace_error_nominal_R": abs(jump_mean - sigma / R_nominal) / (sigma / R_nominal),
+        "laplace_error_nominal_R": abs(jump_mean - ref_nominal) / ref_nominal,
         "pressure_jump_late_std": float(np.std(jumps[late]) / ref),
         "R_equivalent": Re,
         "radius_error": float(np.sqrt(((r_if - Re) ** 2).mean()) / Re),
         "radius_error_max": float(np.abs(r_if - Re).max() / Re),
         "spurious_ca": float(ca[-1]),
         "spurious_ca_max_late": float(ca[late].max()),
+        "spurious_ca_decay": float(ca[q4].mean() / ca[q2].mean()) if q2.any() and ca[q2].mean() > 0 else 0.0,
         "spurious_ca_interface": mu * float(speed[near].max()) / sigma if near.any() else 0.0,
-        "momentum_rel_max": float(max(h[2] for h in history)),
-        "momentum_abs_max": float(max(h[3] for h in history)),
-        "t_end": sim.t,
-        "series": {"t": t.tolist(), "spurious_ca": ca.tolist(), "pressure_jump": jumps.tolist(),
-                   "momentum_abs": [h[3] for h in history]},
-    }
+        "series": series,
+    })
+    return out
 
+
+def _zero_crossings(t, s):
+    """Times where s changes sign (linear interpolation)."""
+    idx = np.flatnonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)
+    return t[idx] - s[idx] * (t[idx + 1] - t[idx]) / (s[idx + 1] - s[idx])
+
+
+def _measure_oscillation(sim, history, opts, period_ref):
+    t, ca, out, series = _common(sim, history)
+    s = np.array([h[5] for h in history])
+    series["Ixx_minus_Iyy"] = s.tolist()
+    zc = _zero_crossings(t, s)
+    # The first crossing is the start (s(0) = 0 for a velocity-started drop): skip the
+    # crossings before a quarter period.
+    zc = zc[zc > 0.25 * period_ref]
+    if zc.size >= 3:
+        period = float(2.0 * np.diff(zc).mean())
+    elif zc.size == 2:
+        period = float(2.0 * (zc[1] - zc[0]))
+    else:
+        period = float("nan")
+    # Damping: the extrema of |s| between successive crossings, fitted exponentially.
+    peaks_t, peaks = [], []
+    edges = np.concatenate([[0.0], zc, [t[-1]]])
+    for a, b in zip(edges[:-1], edges[1:]):
+        sel = (t >= a) & (t <= b)
+        if sel.sum() >= 3:
+            k = int(np.argmax(np.abs(s[sel])))
+            peaks_t.append(float(t[sel][k]))
+            peaks.append(float(abs(s[sel][k])))
+    damping = float("nan")
+    if len(peaks) >= 3:
+        pt, pk = np.array(peaks_t[1:-1] or peaks_t), np.array(peaks[1:-1] or peaks)
+        if pk.size >= 2 and np.all(pk > 0):
+            damping = float(-np.polyfit(pt, np.log(pk), 1)[0])
+    out.update({
+        "period_error": abs(period - period_ref) / period_ref if math.isfinite(period) else float("nan"),
+        "period": period,
+        "period_reference": period_ref,
+        "n_zero_crossings": int(zc.size),
+        "damping_rate": damping,
+        "amplitude_first": peaks[0] if peaks else 0.0,
+        "series": series,
+    })
+    return out
+
+
+_REF_DROP = {"sigma": 1.0, "rho": 1.0, "nu": 0.05, "c0": 20.0}
 
 CASES = {
     "static_drop": Case(
         "static_drop", "2D drop at rest, R = 0.25 in a periodic 1 x 1 box: Laplace jump sigma/R, spurious currents",
         (20, 40, 80), 20, _static_build, lambda s, h, o: _measure(s, h, o, 0.25),
-        {"R": 0.25, "sigma": 1.0, "rho": 1.0, "nu": 0.05, "c0": 20.0, "dp": 4.0, "solution": "dp = sigma / R (2D)"},
+        {"R": 0.25, **_REF_DROP, "dp": 4.0, "solution": "dp = sigma / R (2D)"},
         observe_every=20, observe=_observe, error_metric="laplace_error"),
+    "static_drop_3d": Case(
+        "static_drop_3d", "3D drop at rest, R = 0.25 in a periodic 0.75^3 box: Laplace jump 2 sigma/R",
+        (10, 20, 30), 10, _static3d_build, lambda s, h, o: _measure(s, h, o, 0.25),
+        {"R": 0.25, **_REF_DROP, "dp": 8.0, "solution": "dp = 2 sigma / R (3D)"},
+        observe_every=10, observe=_observe, error_metric="laplace_error"),
     "square_drop": Case(
         "square_drop", "2D square drop (side 0.3) relaxing to a circle: R = 0.3/sqrt(pi), dp = sigma/R",
         (12, 24, 48), 12, _square_build, lambda s, h, o: _measure(s, h, o, 0.3 / math.sqrt(math.pi)),
         {"side": 0.3, "R": 0.3 / math.sqrt(math.pi), "sigma": 1.0, "nu": 0.2, "c0": 20.0,
          "dp": math.sqrt(math.pi) / 0.3, "solution": "dp = sigma / R, R = side / sqrt(pi)"},
         observe_every=20, observe=_observe, error_metric="laplace_error"),
+    "oscillating_drop": Case(
+        "oscillating_drop", "2D velocity-started drop (Morris 2000), R = 0.2: Lamb n = 2 period 0.3245",
+        (20, 40, 80), 20, _osc_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_2d()),
+        {"R": OSC_R, **_REF_DROP, "V0": 10.0, "r0": 0.05, "period": _osc_period_2d(),
+         "solution": "omega^2 = (n^3 - n) sigma / (R^3 (rho_d + rho_o)), n = 2"},
+        observe_every=5, observe=_observe, error_metric="period_error"),
+    "oscillating_drop_3d": Case(
+        "oscillating_drop_3d", "3D drop, R = 0.2, started with the n = 2 potential flow: Lamb period",
+        (10, 20, 30), 10, _osc3d_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_3d()),
+        {"R": OSC_R, **_REF_DROP, "period": _osc_period_3d(),
+         "solution": "omega^2 = n(n-1)(n+1)(n+2) sigma / (R^3 ((n+1) rho_d + n rho_o)), n = 2"},
+        observe_every=5, observe=_observe, error_metric="period_error"),
 }

@@ -1,0 +1,572 @@
+r"""Bubble diagnostics: connected gas components, their size and shape, and the
+detachment of bubbles from an orifice (``diagnostics.bubbles`` in the config).
+
+The pure functions work on plain arrays (tests use synthetic particle sets):
+
+* :func:`connected_components` -- particles closer than ``link`` belong to one
+  component (single linkage: fixed-radius pairs from the project's cell-list
+  search, then a union-find by hooking and pointer jumping in numpy);
+* :func:`measure` -- per component: particle count, volume V = sum m/rho (2D:
+  an area per unit depth), centroid and mean velocity (volume-weighted),
+  surface area S (2D: the perimeter), equivalent diameter
+  d_eq = sqrt(4 V / pi) (2D) or (6 V / pi)^(1/3) (3D), extent along the
+  vertical axis.  S is the coarea integral of a smoothed indicator: phi(x) =
+  sum_j V_j W(x - x_j) on a grid (spacing dx/2 in 2D, dx in 3D; Wendland C2,
+  smoothing length h), S = int |grad phi| dV / phi_in, with phi_in ~ 1 the
+  value inside.  By the coarea formula that is the mean area of the level
+  sets of phi, which for a profile symmetric about the interface is the area
+  of the interface itself (to O((h/R)^2)); the level set phi = 1/2 sits on
+  the lattice "surface" half a spacing outside the outer particles;
+* :class:`DetachmentTracker` -- between two samples, a component that is not
+  attached to the orifice and whose particles (by global id) were mostly in
+  the attached component at the previous sample has just detached: the event
+  records the time, volume, area and equivalent diameter; successive events
+  give the bubbling period and frequency.
+
+:class:`BubbleMonitor` is the run-time glue (run.py): every ``every`` seconds
+of simulated time it gathers the gas particles in ``region`` (inflow buffer
+and outlet zone particles excluded) to rank 0 through the Comm wrapper (the
+gas of the bubbles is a small subset of a run; never the whole state), writes
+``bubbles.csv`` (one row per sample), ``bubble_components.csv`` (one row per
+component and sample) and ``detachments.csv`` (one row per event), and plots
+``bubbles.png`` and a picture of the gas at each detachment
+(``bubble_detach_NNN.png``) when matplotlib is available.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..kernels.neighbours import build_neighbour_list
+from .. import log
+
+
+# --------------------------------------------------------------------------- components
+def connected_components(x: np.ndarray, link: float) -> np.ndarray:
+    """Labels 0..k-1 of the single-linkage components of the points x (n, dim):
+    i and j are in one component when a chain of points closer than `link`
+    (strictly) joins them.  Labels are ordered by each component's smallest index."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    n = x.shape[0]
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    offsets, nbr = build_neighbour_list(x, n, n, link)
+    rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(offsets))
+    cols = nbr.astype(np.int64)
+    parent = np.arange(n, dtype=np.int64)
+    while True:
+        pu, pv = parent[rows], parent[cols]
+        diff = pu != pv
+        if not diff.any():
+            break
+        hi = np.maximum(pu[diff], pv[diff])
+        lo = np.minimum(pu[diff], pv[diff])
+        np.minimum.at(parent, hi, lo)  # hook roots onto smaller roots (parent[i] <= i: no cycles)
+        while True:  # pointer jumping: every node points at its root
+            pp = parent[parent]
+            if np.array_equal(pp, parent):
+                break
+            parent = pp
+    _, labels = np.unique(parent, return_inverse=True)
+    return labels.astype(np.int64)
+
+
+def _wendland(r: np.ndarray, h: float, dim: int) -> np.ndarray:
+    q = r / h
+    t = np.clip(1.0 - 0.5 * q, 0.0, None)
+    sig = 7.0 / (4.0 * math.pi * h * h) if dim == 2 else 21.0 / (16.0 * math.pi * h ** 3)
+    return sig * t ** 4 * (2.0 * q + 1.0)
+
+
+def smoothed_indicator(x: np.ndarray, vol: np.ndarray, h: float, spacing: float):
+    """phi = sum_j V_j W(g - x_j) on a regular grid around the points.
+    Returns (phi, grid lower corner, spacing)."""
+    dim = x.shape[1]
+    pad = 2.0 * h + 2.0 * spacing
+    lo = x.min(axis=0) - pad
+    hi = x.max(axis=0) + pad
+    shape = tuple(int(np.ceil((hi[a] - lo[a]) / spacing)) + 1 for a in range(dim))
+    phi = np.zeros(shape)
+    base = np.floor((x - lo) / spacing).astype(np.int64)
+    reach = int(np.ceil(2.0 * h / spacing)) + 1
+    offs = np.arange(-reach, reach + 1)
+    grids = np.meshgrid(*([offs] * dim), indexing="ij")
+    stencil = np.stack([g.ravel() for g in grids], axis=1)
+    flat = np.ravel_multi_index
+    for s in stencil:
+        idx = base + s
+        d = lo + idx * spacing - x
+        r = np.sqrt((d * d).sum(axis=1))
+        w = _wendland(r, h, dim)
+        keep = w > 0.0
+        if keep.any():
+            np.add.at(phi.reshape(-1), flat(tuple(idx[keep].T), shape), vol[keep] * w[keep])
+    return phi, lo, spacing
+
+
+def surface_area(x: np.ndarray, vol: np.ndarray, h: float, spacing: float) -> float:
+    """Interface area (2D: perimeter) of one component: int |grad phi| dV / phi_in."""
+    if x.shape[0] == 0:
+        return 0.0
+    phi, _, g = smoothed_indicator(x, vol, h, spacing)
+    grads = np.gradient(phi, g)
+    if phi.ndim == 1:
+        grads = [grads]
+    gn = np.sqrt(sum(gr * gr for gr in grads))
+    inside = phi[phi > 0.5 * phi.max()]
+    phi_in = float(np.median(inside)) if inside.size else 1.0
+    phi_in = min(max(phi_in, 0.5), 1.5)
+    return float(gn.sum() * g ** phi.ndim / phi_in)
+
+
+def equivalent_diameter(volume: float, dim: int) -> float:
+    return math.sqrt(4.0 * volume / math.pi) if dim == 2 else (6.0 * volume / math.pi) ** (1.0 / 3.0)
+
+
+@dataclass
+class Component:
+    label: int
+    n: int
+    volume: float
+    area: float
+    d_eq: float
+    centroid: np.ndarray
+    velocity: np.ndarray
+    height: float  # extent along the vertical axis
+    attached: bool
+    gids: np.ndarray = field(repr=False)
+
+
+def measure(x, vol, v, gid, labels, dx: float, h: float, vertical: int = -1, attached_mask=None,
+            min_particles: int = 1, area: bool = True) -> list[Component]:
+    """Components from labelled particles; `attached_mask` flags particles inside
+    the orifice region (a component holding one of them is attached)."""
+    dim = x.shape[1]
+    vertical = vertical % dim
+    spacing = 0.5 * dx if dim == 2 else dx
+    out = []
+    if labels.size == 0:
+        return out
+    order = np.argsort(labels, kind="stable")
+    bounds = np.flatnonzero(np.diff(labels[order])) + 1
+    for grp in np.split(order, bounds):
+        if grp.size < min_particles:
+            continue
+        V = vol[grp]
+        Vt = float(V.sum())
+        c = (x[grp] * V[:, None]).sum(axis=0) / Vt
+        u = (v[grp] * V[:, None]).sum(axis=0) / Vt if v is not None else np.zeros(dim)
+        att = bool(attached_mask[grp].any()) if attached_mask is not None else False
+        S = surface_area(x[grp], V, h, spacing) if area else float("nan")
+        out.append(Component(label=int(labels[grp[0]]), n=int(grp.size), volume=Vt, area=S,
+                             d_eq=equivalent_diameter(Vt, dim), centroid=c, velocity=u,
+                             height=float(np.ptp(x[grp, vertical])) + dx, attached=att,
+                             gids=np.sort(gid[grp]) if gid is not None else np.zeros(0, np.int64)))
+    # the attached bubble first, then the others from the bottom up
+    out.sort(key=lambda b: (not b.attached, b.centroid[vertical]))
+    return out
+
+
+# --------------------------------------------------------------------------- detachment
+@dataclass
+class Detachment:
+    index: int
+    t: float  # the sample at which the bubble was first seen detached
+    t_prev: float  # the sample before (the detachment happened in between)
+    volume: float
+    area: float
+    d_eq: float
+    centroid: np.ndarray
+    n: int
+    period: float  # since the previous detachment (nan for the first)
+
+
+class DetachmentTracker:
+    """Detachment events from a sequence of component sets (see the module docstring)."""
+
+    def __init__(self):
+        self.prev_attached = np.zeros(0, dtype=np.int64)
+        self.prev_detached: list[np.ndarray] = []
+        self.prev_t = float("nan")
+        self.events: list[Detachment] = []
+
+    def update(self, t: float, comps: list[Component]) -> list[Detachment]:
+        new = []
+        for c in comps:
+            if c.attached or c.gids.size == 0:
+                continue
+            from_att = int(np.isin(c.gids, self.prev_attached, assume_unique=True).sum())
+            from_det = max((int(np.isin(c.gids, d, assume_unique=True).sum()) for d in self.prev_detached),
+                           default=0)
+            if from_att > 0.5 * c.gids.size and from_att > from_det:
+                period = t - self.events[-1].t if self.events else float("nan")
+                ev = Detachment(index=len(self.events), t=t, t_prev=self.prev_t, volume=c.volume, area=c.area,
+                                d_eq=c.d_eq, centroid=c.centroid.copy(), n=c.n, period=period)
+                self.events.append(ev)
+                new.append(ev)
+        att = [c.gids for c in comps if c.attached]
+        self.prev_attached = np.unique(np.concatenate(att)) if att else np.zeros(0, dtype=np.int64)
+        self.prev_detached = [c.gids for c in comps if not c.attached]
+        self.prev_t = t
+        return new
+
+    def frequency(self) -> float:
+        """1 / mean period of successive detachments (nan with fewer than two)."""
+        if len(self.events) < 2:
+            return float("nan")
+        return 1.0 / float(np.mean(np.diff([e.t for e in self.events])))
+
+    # checkpoint state (JSON-able)
+    def state_dict(self) -> dict:
+        return {"prev_attached": self.prev_attached.tolist(), "prev_detached": [d.tolist() for d in self.prev_detached],
+                "prev_t": self.prev_t,
+                "events": [{"index": e.index, "t": e.t, "t_prev": e.t_prev, "volume": e.volume, "area": e.area,
+                            "d_eq": e.d_eq, "centroid": e.centroid.tolist(), "n": e.n, "period": e.period}
+                           for e in self.events]}
+
+    def load_state(self, d: dict) -> None:
+        self.prev_attached = np.asarray(d["prev_attached"], dtype=np.int64)
+        self.prev_detached = [np.asarray(a, dtype=np.int64) for a in d["prev_detached"]]
+        self.prev_t = float(d["prev_t"])
+        self.events = [Detachment(**{**e, "centroid": np.asarray(e["centroid"], float)}) for e in d["events"]]
+
+
+# --------------------------------------------------------------------------- references
+def references(dim: int, flow_rate: float | None, orifice_diameter: float | None, sigma: float,
+               drho: float, g: float) -> dict:
+    """Detached-volume estimates to print beside the measurement (VALIDATION.md).
+    3D: Davidson & Schueler V = 1.378 Q^(6/5) g^(-3/5); Tate V = pi d_o sigma / (drho g).
+    2D (per unit depth): the quasi-static balance of buoyancy drho g A against the
+    two contact lines' pull 2 sigma, A = 2 sigma / (drho g) (independent of the slot width)."""
+    out = {}
+    if g <= 0 or drho <= 0:
+        return out
+    if dim == 3:
+        if flow_rate:
+            out["Davidson-Schueler volume"] = 1.378 * flow_rate ** 1.2 * g ** -0.6
+        if orifice_diameter and sigma > 0:
+            out["Tate volume"] = math.pi * orifice_diameter * sigma / (drho * g)
+    elif sigma > 0:
+        out["2D quasi-static area"] = 2.0 * sigma / (drho * g)
+    return out
+
+
+# --------------------------------------------------------------------------- config
+def check_config(cfg: dict, ctx) -> None:
+    """Cross-key checks of diagnostics.bubbles (called by schema.physical_checks)."""
+    from ..geometry import ShapeError, build_shape
+
+    b = cfg["diagnostics"]["bubbles"]
+    if not b["enabled"]:
+        return
+    path = ("diagnostics", "bubbles")
+    phases = list(cfg["phases"])
+    if b["phase"] is None:
+        liq = cfg["interface"].get("liquid")
+        others = [p for p in phases if p != liq]
+        if liq is None or len(others) != 1:
+            raise ctx.error(path + ("phase",), "name the gas phase (it cannot be inferred from interface.liquid)")
+        b["phase"] = others[0]
+    elif b["phase"] not in phases:
+        raise ctx.error(path + ("phase",), f"unknown phase '{b['phase']}'; defined: {', '.join(phases)}")
+    for k in ("region", "orifice"):
+        if b[k] is not None:
+            try:
+                build_shape(b[k], cfg["dim"], k)
+            except ShapeError as e:
+                raise ctx.error(path + tuple(e.path.split(".")), str(e)) from None
+    if b["every"] is None:
+        b["every"] = cfg["output"]["snapshot_every"] / 10.0
+
+
+# --------------------------------------------------------------------------- run-time monitor
+COMPONENT_COLS = ["step", "t", "label", "attached", "n", "volume", "area", "d_eq"]
+DETACH_COLS = ["index", "t", "t_prev_sample", "volume", "area", "d_eq", "n", "period", "frequency"]
+
+
+class BubbleMonitor:
+    """Samples the bubbles of a running simulation (see the module docstring).
+
+    Collective: `maybe_sample`, `state_dict` and `finish` are called on every
+    rank; rank 0 computes, writes and plots."""
+
+    def __init__(self, cfg: dict, sim, out_dir, restart_state: dict | None = None):
+        from ..geometry import build_shape
+
+        b = cfg["diagnostics"]["bubbles"]
+        self.cfg = cfg
+        self.comm = sim.comm
+        self.log = log.get("psph.bubbles")
+        m = sim.model
+        self.dim = m.dim
+        self.dx = m.dx
+        self.h = m.h
+        self.phase = m.phase_names.index(b["phase"])
+        self.region = build_shape(b["region"], self.dim) if b["region"] is not None else None
+        self.orifice = build_shape(b["orifice"], self.dim) if b["orifice"] is not None else None
+        self.link = b["link"] * m.dx
+        self.min_particles = b["min_particles"]
+        self.every = b["every"]
+        self.plot = b["plot"]
+        g = np.asarray(m.body_force, float)
+        self.vertical = int(np.argmax(np.abs(g))) if np.any(g) else self.dim - 1
+        self.g = float(np.linalg.norm(g))
+        self.out = Path(out_dir)
+        self.paths = {k: self.out / f"{k}.csv" for k in ("bubbles", "bubble_components", "detachments")}
+        self.tracker = DetachmentTracker()
+        self.next_t = cfg["time"]["start"]
+        self.n_pictures = 0
+        axes = "xyz"[: self.dim]
+        self.sample_cols = (["step", "t", "n_components", "attached", "attached_n", "attached_volume",
+                             "attached_area", "attached_d_eq"] + [f"attached_{a}" for a in axes]
+                            + ["attached_height", "n_detached", "detached_volume", "gas_volume", "n_detachments"])
+        self.comp_cols = COMPONENT_COLS + [f"c{a}" for a in axes] + [f"v{a}" for a in axes] + ["height"]
+        self.det_cols = DETACH_COLS[:3] + DETACH_COLS[3:7] + [f"c{a}" for a in axes] + DETACH_COLS[7:]
+        if restart_state:
+            self.next_t = float(restart_state["next_t"])
+            self.tracker.load_state(restart_state["tracker"])
+            self.n_pictures = int(restart_state.get("n_pictures", 0))
+        if self.comm.rank == 0:
+            if restart_state is None:
+                for p in self.paths.values():
+                    p.unlink(missing_ok=True)
+                for p in self.out.glob("bubble_detach_*.png"):
+                    p.unlink()
+            else:
+                # rows written after the checkpoint would be written again: drop them
+                for p in self.paths.values():
+                    _truncate_after(p, sim.t)
+        # reference values for the summary
+        itf = cfg["interface"]
+        self.sigma = float(itf.get("sigma") or 0.0)
+        rho0 = np.asarray(m.rho0, float)
+        self.drho = float(rho0.max() - rho0[self.phase])
+        ob = getattr(sim, "open_bc", None)
+        self.flow_rate = None
+        if ob is not None and ob.inflows:
+            self.flow_rate = sum(f.speed * f.pattern.shape[0] * m.dx ** (self.dim - 1) for f in ob.inflows)
+        self.orifice_diameter = None
+        if self.orifice is not None and hasattr(self.orifice, "lo"):
+            ext = np.asarray(self.orifice.hi) - np.asarray(self.orifice.lo)
+            self.orifice_diameter = float(min(ext[a] for a in range(self.dim) if a != self.vertical))
+        elif self.orifice is not None and hasattr(self.orifice, "radius"):
+            self.orifice_diameter = 2.0 * float(self.orifice.radius)
+
+    # ------------------------------------------------------------------ sampling
+    def maybe_sample(self, sim) -> None:
+        if sim.t >= self.next_t * (1 - 1e-12):
+            self.sample(sim)
+            while self.next_t <= sim.t * (1 + 1e-12):
+                self.next_t += self.every
+
+    def _local(self, sim):
+        P = sim.P
+        sel = (P.real("kind") == 0) & (P.real("phase") == self.phase)
+        if P.has("zone"):
+            sel &= P.real("zone") == 0
+        x = P.real("x")
+        if self.region is not None:
+            sel &= self.region.contains(x)
+        idx = np.flatnonzero(sel)
+        return (x[idx].copy(), (P.real("m")[idx] / P.real("rho")[idx]), P.real("v")[idx].copy(),
+                P.real("gid")[idx].copy())
+
+    def sample(self, sim) -> None:
+        parts = self.comm.gather(self._local(sim))
+        if self.comm.rank != 0:
+            return
+        x = np.concatenate([p[0] for p in parts]).reshape(-1, self.dim)
+        vol = np.concatenate([p[1] for p in parts])
+        v = np.concatenate([p[2] for p in parts]).reshape(-1, self.dim)
+        gid = np.concatenate([p[3] for p in parts])
+        labels = connected_components(x, self.link)
+        att = self.orifice.contains(x) if self.orifice is not None else None
+        comps = measure(x, vol, v, gid, labels, self.dx, self.h, self.vertical, att, self.min_particles)
+        events = self.tracker.update(sim.t, comps)
+        self._write(sim, comps, events)
+        for ev in events:
+            self.log.info(f"bubble {ev.index} detached at t = {ev.t:.6g} s (between samples at {ev.t_prev:.6g} "
+                          f"and {ev.t:.6g} s): volume {ev.volume:.4g} m^{self.dim}, d_eq {ev.d_eq * 1e3:.4g} mm"
+                          + (f", period {ev.period:.4g} s" if ev.period == ev.period else ""))
+            if self.plot:
+                self._picture(x, labels, comps, sim.t, f"bubble_detach_{ev.index:03d}.png")
+
+    def _write(self, sim, comps, events) -> None:
+        att = next((c for c in comps if c.attached), None)
+        det = [c for c in comps if not c.attached]
+        row = [sim.step, sim.t, len(comps), int(att is not None)]
+        if att is not None:
+            row += [att.n, att.volume, att.area, att.d_eq, *att.centroid.tolist(), att.height]
+        else:
+            row += [0, 0.0, 0.0, 0.0] + [float("nan")] * self.dim + [0.0]
+        row += [len(det), sum(c.volume for c in det), sum(c.volume for c in comps), len(self.tracker.events)]
+        _append(self.paths["bubbles"], self.sample_cols, [row])
+        _append(self.paths["bubble_components"], self.comp_cols,
+                [[sim.step, sim.t, k, int(c.attached), c.n, c.volume, c.area, c.d_eq, *c.centroid.tolist(),
+                  *c.velocity.tolist(), c.height] for k, c in enumerate(comps)])
+        if events:
+            _append(self.paths["detachments"], self.det_cols,
+                    [[e.index, e.t, e.t_prev, e.volume, e.area, e.d_eq, e.n, *e.centroid.tolist(), e.period,
+                      1.0 / e.period if e.period == e.period and e.period > 0 else float("nan")] for e in events])
+
+    # ------------------------------------------------------------------ state and summary
+    def state_dict(self) -> dict:
+        return {"next_t": self.next_t, "tracker": self.tracker.state_dict(), "n_pictures": self.n_pictures}
+
+    def summary(self) -> dict:
+        ev = self.tracker.events
+        out = {"detachments": len(ev)}
+        if ev:
+            out.update(first_t=ev[0].t, first_volume=ev[0].volume, first_d_eq=ev[0].d_eq,
+                       mean_volume=float(np.mean([e.volume for e in ev])),
+                       mean_d_eq=float(np.mean([e.d_eq for e in ev])))
+        out["frequency"] = self.tracker.frequency()
+        out["references"] = references(self.dim, self.flow_rate, self.orifice_diameter, self.sigma, self.drho, self.g)
+        return out
+
+    def finish(self) -> None:
+        if self.comm.rank != 0:
+            return
+        s = self.summary()
+        unit = "m^2 (per unit depth)" if self.dim == 2 else "m^3"
+        if s["detachments"]:
+            lines = [f"bubbles: {s['detachments']} detachment(s); first at t = {s['first_t']:.4g} s, "
+                     f"volume {s['first_volume']:.4g} {unit}, d_eq {s['first_d_eq'] * 1e3:.3g} mm"]
+            if s["detachments"] > 1:
+                lines.append(f"mean detached volume {s['mean_volume']:.4g} {unit}, d_eq {s['mean_d_eq'] * 1e3:.3g} mm, "
+                             f"bubbling frequency {s['frequency']:.4g} Hz")
+            else:
+                lines.append("bubbling frequency: needs two detachments")
+        else:
+            lines = ["bubbles: no detachment yet"]
+        for k, val in s["references"].items():
+            lines.append(f"reference {k}: {val:.4g} {unit}, d_eq {equivalent_diameter(val, self.dim) * 1e3:.3g} mm")
+        for ln in lines:
+            self.log.info(ln)
+        if self.plot:
+            self.plot_series()
+
+    # ------------------------------------------------------------------ plots
+    def plot_series(self) -> Path | None:
+        plt = _pyplot(self.log)
+        if plt is None or not self.paths["bubbles"].exists():
+            return None
+        rows = _read(self.paths["bubbles"])
+        comps = _read(self.paths["bubble_components"]) if self.paths["bubble_components"].exists() else {}
+        det = _read(self.paths["detachments"]) if self.paths["detachments"].exists() else {}
+        scale = 1e6 if self.dim == 2 else 1e9
+        unit = "mm$^2$" if self.dim == 2 else "mm$^3$"
+        fig, ax = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+        t = rows["t"]
+        ax[0].plot(t, rows["attached_volume"] * scale, label="attached bubble")
+        ax[0].plot(t, rows["detached_volume"] * scale, label="detached bubbles (sum)")
+        for k, v in references(self.dim, self.flow_rate, self.orifice_diameter, self.sigma, self.drho,
+                               self.g).items():
+            ax[0].axhline(v * scale, ls=":", color="k", lw=0.8)
+            ax[0].text(t[0] if len(t) else 0, v * scale, " " + k, va="bottom", fontsize=7)
+        ax[0].set_ylabel(f"volume [{unit}]")
+        ax[0].legend(fontsize=8)
+        vert = "xyz"[self.vertical]
+        if comps:
+            c = comps[f"c{vert}"]
+            a = comps["attached"] > 0
+            ax[1].scatter(comps["t"][a], c[a] * 1e3, s=3, label="attached")
+            ax[1].scatter(comps["t"][~a], c[~a] * 1e3, s=3, label="detached")
+            ax[1].legend(fontsize=8)
+        ax[1].set_ylabel(f"centroid {vert} [mm]")
+        ax[2].plot(t, rows["attached_d_eq"] * 1e3, label="attached d_eq")
+        if det:
+            ax[2].plot(det["t"], det["d_eq"] * 1e3, "o", label="detached d_eq")
+            for tt in np.atleast_1d(det["t"]):
+                for a_ in ax:
+                    a_.axvline(tt, color="r", lw=0.6, alpha=0.5)
+        ax[2].set_ylabel("d_eq [mm]")
+        ax[2].set_xlabel("t [s]")
+        ax[2].legend(fontsize=8)
+        f = self.summary()["frequency"]
+        ax[0].set_title(f"{len(np.atleast_1d(det.get('t', [])))} detachment(s)"
+                        + (f", frequency {f:.3g} Hz" if f == f else ""))
+        fig.tight_layout()
+        path = self.out / "bubbles.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        return path
+
+    def _picture(self, x, labels, comps, t, name) -> None:
+        plt = _pyplot(self.log)
+        if plt is None:
+            return
+        hor = 0
+        sel = np.ones(x.shape[0], dtype=bool)
+        if self.dim == 3:  # a slice through the attached bubble (or the first) normal to the remaining axis
+            rest = [a for a in range(3) if a not in (hor, self.vertical)][0]
+            c0 = comps[0].centroid[rest] if comps else float(np.median(x[:, rest]))
+            sel = np.abs(x[:, rest] - c0) < 0.75 * self.dx
+        fig, ax = plt.subplots(figsize=(5, 6))
+        ax.scatter(x[sel, hor] * 1e3, x[sel, self.vertical] * 1e3, c=labels[sel] % 10, cmap="tab10", s=4,
+                   vmin=0, vmax=9)
+        if self.orifice is not None and hasattr(self.orifice, "lo"):
+            lo, hi = np.asarray(self.orifice.lo) * 1e3, np.asarray(self.orifice.hi) * 1e3
+            ax.add_patch(plt.Rectangle((lo[hor], lo[self.vertical]), hi[hor] - lo[hor],
+                                       hi[self.vertical] - lo[self.vertical], fill=False, ec="k", lw=0.8))
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{'xyz'[hor]} [mm]")
+        ax.set_ylabel(f"{'xyz'[self.vertical]} [mm]")
+        ax.set_title(f"gas at t = {t:.4g} s")
+        fig.tight_layout()
+        fig.savefig(self.out / name, dpi=120)
+        plt.close(fig)
+        self.n_pictures += 1
+
+
+# --------------------------------------------------------------------------- csv helpers
+def _append(path: Path, cols: list, rows: list) -> None:
+    new = not path.exists()
+    with open(path, "a", newline="") as fh:
+        w = csv.writer(fh)
+        if new:
+            w.writerow(cols)
+        for r in rows:
+            w.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in r])
+
+
+def _read(path: Path) -> dict:
+    """A CSV as columns of floats (empty file: {})."""
+    with open(path) as fh:
+        rows = list(csv.reader(fh))
+    if len(rows) < 2:
+        return {}
+    cols = rows[0]
+    data = np.array([[float(v) for v in r] for r in rows[1:]], dtype=float).reshape(-1, len(cols))
+    return {c: data[:, i] for i, c in enumerate(cols)}
+
+
+def _truncate_after(path: Path, t: float) -> None:
+    """Drop the rows of a CSV whose 't' is later than t (restart)."""
+    if not path.exists():
+        return
+    with open(path) as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        return
+    it = rows[0].index("t")
+    keep = [rows[0]] + [r for r in rows[1:] if float(r[it]) <= t * (1 + 1e-12)]
+    with open(path, "w", newline="") as fh:
+        csv.writer(fh).writerows(keep)
+
+
+def _pyplot(logger):
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        logger.warning("matplotlib is not installed: bubble plots skipped (pip install matplotlib; "
+                       "the CSV files are written anyway)")
+        return None
+    return plt

@@ -1,0 +1,307 @@
+r"""Diffuse interface: the Cahn-Hilliard model of DI-SPH (paper §2.2, Eq. 14-25).
+
+Only built when ``interface.model: diffuse``; with ``none`` or ``csf`` nothing
+here is imported into a step, no field is allocated and no halo field is sent.
+
+Order parameter C in [-1, 1] (+1: ``interface.liquid``, -1: the other phase),
+carried by every fluid particle and transported by the Cahn-Hilliard equation.
+With the free energy f(C) = beta/4 (C^2 - 1)^2 and gradient energy
+kappa/2 |grad C|^2 (DESIGN.md §3):
+
+    phi   = beta (C^3 - C) - kappa lap C                  (paper Eq. 14-15)   (1)
+    dC/dt = M lap phi                                     (paper Eq. 16-17)   (2)
+    kappa = 3 sigma eps / (2 sqrt 2),  beta = 3 sigma / (2 sqrt 2 eps)
+
+eps is the interface width (the equilibrium profile is tanh(x / (sqrt 2 eps))),
+sigma the surface tension, M the mobility.
+
+SPH Laplacians (``interface.laplacian``), both in the difference form
+lap f_i = sum_j V_j (f_j - f_i) g_ij with a pair weight g_ij = g_ji:
+
+    second_derivative  g = W''(r) + (d - 1) W'(r) / r   (the kernel Laplacian;
+                       the paper's Eq. 15/17 "d2W/dr2 / |r|" read as such: as
+                       printed it is not dimensionally a Laplacian)
+    brookshaw          g = -2 W'(r) / r * r^2 / (r^2 + eta^2), eta^2 = 0.01 h^2
+                       (Brookshaw 1985, Morris 1997: first derivative only,
+                       g >= 0 everywhere, so the operator is negative
+                       semi-definite on any particle set)
+
+Transport (2) is written with the symmetric pair volume V_ij = (V_i + V_j) / 2:
+
+    dC_i/dt = M sum_j V_ij (phi_j - phi_i) g_ij                            (3)
+
+so sum_i dC_i/dt = 0 pair by pair: the sum of C is conserved to round-off
+(the issue's 1e-10) on any rank count.  Walls are left out of (3): no flux of
+phi through a wall (paper Eq. 22).
+
+Capillary force (``interface.force``):
+
+    stress     the Korteweg stress of the free energy, the momentum-conserving
+               pairwise form of paper Eq. 18-20 (-C grad phi = div Pi + grad q):
+                   Pi_i = kappa (|grad C_i|^2 / d I - grad C_i grad C_i)      (4)
+                   m_i dv_i/dt += sum_j (V_i^2 Pi_i + V_j^2 Pi_j) . grad_i W_ij
+               the same pair loop as the CSF stress form (csf.stress_force);
+               across a flat interface kappa int |grad C|^2 dx = sigma.
+    potential  paper Eq. 18 itself, a_i = -C_i grad phi_i / rho_i with the
+               difference gradient of phi: a body force, not momentum-conserving,
+               but exactly zero where phi is uniform, which is the discrete
+               Cahn-Hilliard equilibrium (L phi = 0 with the Brookshaw weights
+               g >= 0 on a connected set): no spurious currents at rest.  The
+               EOS pressure p then carries no Laplace jump; the physical
+               pressure is P = p + C phi (-C grad phi = phi grad C - grad(C phi)),
+               whose jump is Delta C phi_0 = sigma kappa at equilibrium.
+
+grad C_i = sum_j V_j (C_j - C_i) grad_i W_ij (difference form, exactly 0 in a
+uniform region), walls included with their wetting colour:
+
+Walls (paper Eq. 23, Jacqmin 2000): the wall energy f_w(C) = -sigma cos(theta)
+C (3 - C^2) / 4 gives the natural condition kappa grad C . nu = (3/4) sigma
+cos(theta) (1 - C^2) (nu: out of the fluid, into the wall).  A wall particle
+takes the kernel-weighted mean colour Cbar of its fluid neighbours plus that
+gradient over its distance d to their weighted centroid:
+
+    C_w = Cbar + d cos(theta) (1 - Cbar^2) / (sqrt 2 eps)                   (5)
+
+theta = 90 degrees (the default) is the no-flux condition on C itself.
+
+All loops are @njit(cache=True, fastmath=False), free of MPI and I/O.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..kernels.smoothing import d2wdr2
+
+LAPLACIANS = ("brookshaw", "second_derivative")
+FORCES = ("stress", "potential")
+ETA2_FACTOR = 0.01  # eta^2 = 0.01 h^2 in the Brookshaw weight (Morris 1997)
+
+
+def coefficients(sigma: float, eps: float) -> tuple[float, float]:
+    """(kappa, beta) of the free energy from the surface tension and the width."""
+    s = 3.0 / (2.0 * math.sqrt(2.0))
+    return s * sigma * eps, s * sigma / eps
+
+
+def laplacian_id(name: str) -> int:
+    return LAPLACIANS.index(name)
+
+
+@njit(cache=True, fastmath=False)
+def _pair_weight(form, kid, r2, fk, h, dim, eta2):
+    """g_ij of the Laplacian (module docstring); fk = W'(r) / r."""
+    if form == 0:
+        return -2.0 * fk * r2 / (r2 + eta2)
+    r = math.sqrt(r2)
+    return d2wdr2(kid, r, h, dim) + (dim - 1) * fk
+
+
+@njit(cache=True, fastmath=False)
+def colour_derivatives(n_query, offsets, nbr, f, x, kind, C, vol, kid, h, dim, form, lap_out, grad_out):
+    """lap C and grad C of the fluid particles i < n_query (walls with their colour (5))."""
+    eta2 = ETA2_FACTOR * h * h
+    for i in range(n_query):
+        lap_out[i] = 0.0
+        for d in range(dim):
+            grad_out[i, d] = 0.0
+        if kind[i] != 0:
+            continue
+        ci = C[i]
+        lap = 0.0
+        g0 = 0.0
+        g1 = 0.0
+        g2 = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            fk = f[k]
+            if fk == 0.0:
+                continue
+            dc = C[j] - ci
+            if dc == 0.0:
+                continue
+            x0 = x[i, 0] - x[j, 0]
+            x1 = x[i, 1] - x[j, 1] if dim > 1 else 0.0
+            x2 = x[i, 2] - x[j, 2] if dim > 2 else 0.0
+            r2 = x0 * x0 + x1 * x1 + x2 * x2
+            vj = vol[j]
+            lap += vj * dc * _pair_weight(form, kid, r2, fk, h, dim, eta2)
+            s = vj * dc * fk
+            g0 += s * x0
+            g1 += s * x1
+            g2 += s * x2
+        lap_out[i] = lap
+        grad_out[i, 0] = g0
+        if dim > 1:
+            grad_out[i, 1] = g1
+        if dim > 2:
+            grad_out[i, 2] = g2
+
+
+@njit(cache=True, fastmath=False)
+def chemical_potential(n_query, kind, C, lapC, beta, kappa, phi_out):
+    """Eq. (1) for fluid particles; walls get 0 (they take no part in the transport)."""
+    for i in range(n_query):
+        if kind[i] != 0:
+            phi_out[i] = 0.0
+            continue
+        c = C[i]
+        phi_out[i] = beta * (c * c * c - c) - kappa * lapC[i]
+
+
+@njit(cache=True, fastmath=False)
+def transport(n_query, offsets, nbr, f, x, kind, phi, vol, kid, h, dim, form, M, dC_out):
+    """Eq. (3): dC/dt of the fluid particles i < n_query.  Returns the largest
+    Gershgorin radius sum_j V_ij |g_ij| of the Laplacian (for the time-step limit)."""
+    eta2 = ETA2_FACTOR * h * h
+    lam = 0.0
+    for i in range(n_query):
+        dC_out[i] = 0.0
+        if kind[i] != 0:
+            continue
+        pi = phi[i]
+        vi = vol[i]
+        acc = 0.0
+        rad = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            fk = f[k]
+            if fk == 0.0 or kind[j] != 0:
+                continue
+            x0 = x[i, 0] - x[j, 0]
+            x1 = x[i, 1] - x[j, 1] if dim > 1 else 0.0
+            x2 = x[i, 2] - x[j, 2] if dim > 2 else 0.0
+            r2 = x0 * x0 + x1 * x1 + x2 * x2
+            gv = 0.5 * (vi + vol[j]) * _pair_weight(form, kid, r2, fk, h, dim, eta2)
+            acc += gv * (phi[j] - pi)
+            rad += abs(gv)
+        dC_out[i] = M * acc
+        if rad > lam:
+            lam = rad
+    return lam
+
+
+@njit(cache=True, fastmath=False)
+def volume_stress(n_all, kind, vol, gC, kappa, dim, q_out):
+    """V_i^2 Pi_i of Eq. (4) for every particle i < n_all (real and ghost); 0 for walls."""
+    for i in range(n_all):
+        for a in range(3):
+            for b in range(3):
+                q_out[i, a, b] = 0.0
+        if kind[i] != 0:
+            continue
+        gg = 0.0
+        for d in range(dim):
+            gg += gC[i, d] * gC[i, d]
+        if gg == 0.0:
+            continue
+        s = vol[i] * vol[i] * kappa
+        iso = gg / dim
+        for a in range(dim):
+            for b in range(dim):
+                q_out[i, a, b] = -s * gC[i, a] * gC[i, b]
+            q_out[i, a, a] += s * iso
+
+
+@njit(cache=True, fastmath=False)
+def potential_force(n_query, offsets, nbr, f, x, kind, C, phi, rho, vol, dim, a_out):
+    """Paper Eq. 18: a_i += -C_i grad phi_i / rho_i, difference gradient over fluid neighbours
+    (exactly 0 where phi is uniform, i.e. at the discrete Cahn-Hilliard equilibrium)."""
+    for i in range(n_query):
+        if kind[i] != 0:
+            continue
+        pi = phi[i]
+        g0 = 0.0
+        g1 = 0.0
+        g2 = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            fk = f[k]
+            if fk == 0.0 or kind[j] != 0:
+                continue
+            s = vol[j] * (phi[j] - pi) * fk
+            g0 += s * (x[i, 0] - x[j, 0])
+            if dim > 1:
+                g1 += s * (x[i, 1] - x[j, 1])
+            if dim > 2:
+                g2 += s * (x[i, 2] - x[j, 2])
+        c = -C[i] / rho[i]
+        a_out[i, 0] += c * g0
+        if dim > 1:
+            a_out[i, 1] += c * g1
+        if dim > 2:
+            a_out[i, 2] += c * g2
+
+
+@njit(cache=True, fastmath=False)
+def wall_colour(n_query, offsets, nbr, w, x, kind, C, cos_theta, eps, dim, C_out):
+    """Eq. (5): colour of the wall particles i < n_query from their fluid neighbours.
+    A wall with no fluid neighbour keeps its colour."""
+    inv = cos_theta / (math.sqrt(2.0) * eps)
+    for i in range(n_query):
+        if kind[i] == 0:
+            continue
+        sw = 0.0
+        sc = 0.0
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] != 0:
+                continue
+            wk = w[k]
+            if wk == 0.0:
+                continue
+            sw += wk
+            sc += wk * C[j]
+            s0 += wk * x[j, 0]
+            if dim > 1:
+                s1 += wk * x[j, 1]
+            if dim > 2:
+                s2 += wk * x[j, 2]
+        if sw == 0.0:
+            continue
+        cbar = sc / sw
+        d0 = x[i, 0] - s0 / sw
+        d1 = x[i, 1] - s1 / sw if dim > 1 else 0.0
+        d2 = x[i, 2] - s2 / sw if dim > 2 else 0.0
+        d = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        c = cbar + d * inv * (1.0 - cbar * cbar)
+        if c > 1.0:
+            c = 1.0
+        elif c < -1.0:
+            c = -1.0
+        C_out[i] = c
+
+
+@njit(cache=True, fastmath=False)
+def mixture_viscosity(n_all, kind, phase, C, mu_liquid, mu_gas, liquid, mu_out):
+    """Paper Eq. 25 with the DI colour (gas C = -1):
+    1 / mu = (1 + C) / 2 / mu_liquid + (1 - C) / 2 / mu_gas, C clipped to [-1, 1].
+    Walls get the viscosity of their phase."""
+    for i in range(n_all):
+        if kind[i] != 0:
+            mu_out[i] = mu_liquid if phase[i] == liquid else mu_gas
+            continue
+        c = C[i]
+        if c > 1.0:
+            c = 1.0
+        elif c < -1.0:
+            c = -1.0
+        if mu_liquid == 0.0 or mu_gas == 0.0:
+            mu_out[i] = 0.5 * (1.0 + c) * mu_liquid + 0.5 * (1.0 - c) * mu_gas
+        else:
+            mu_out[i] = 1.0 / (0.5 * (1.0 + c) / mu_liquid + 0.5 * (1.0 - c) / mu_gas)
+
+
+def time_step_limit(M: float, beta: float, kappa: float, lam: float, factor: float) -> float:
+    """Explicit Cahn-Hilliard limit.  The linearised operator of (1)-(3) is
+    M (beta (3 C^2 - 1) L - kappa L^2) with L the SPH Laplacian, whose
+    eigenvalues lie in [-2 lam, 0] (Gershgorin, lam from transport()): the
+    largest rate is M (4 beta lam + 4 kappa lam^2) (bulk, 3 C^2 - 1 = 2) and
+    the midpoint rule is stable for dt * rate <= 2; factor is the safety."""
+    rate = M * (4.0 * beta * lam + 4.0 * kappa * lam * lam)
+    return factor * 2.0 / rate if rate > 0.0 else math.inf

@@ -1,0 +1,289 @@
+"""Hard two-phase cases (issue 5): they must run to the end without blow-up,
+with bounded kinetic energy, conserved phase masses (and sum of C for DI).
+
+bubble_rest: an air bubble at rest in water, density ratio 1000 (rho 1000 /
+1.2 kg/m^3, mu 1e-3 / 1.8e-5 Pa s), sigma = 0.072 N/m, R = 1 mm, in a
+periodic 2D box of side 4 mm (3D: ``--opt dim=3``, side 3 mm), no gravity,
+run for ``steps`` (default 20,000) steps.  One EOS stiffness B for both
+phases: c_air = c_water sqrt(1000 / 1.2), so the gas sets the step.
+c_water = 10 x the capillary velocity sqrt(sigma / (rho_w R)).
+
+viscous_drop: the square drop of square_drop (side 0.3, sigma = 1, rho = 1)
+with viscosity ratio 100: mu_drop = 1, mu_ambient = 0.01; it must relax to
+the circle (radius and Laplace jump reported as for square_drop).
+
+filament: a 3D liquid thread of radius R0 = 0.1 along z in a periodic box
+(length 9 R0, the fastest-growing Rayleigh-Plateau wavelength about 9.02 R0
+for an inviscid thread), side 4 R0, rho = 1, mu = 0.002, sigma = 1 (Oh =
+mu / sqrt(rho sigma R0) = 0.0063), started with a radial velocity
+perturbation u_r = 0.05 U_c cos(2 pi z / L) (U_c = sqrt(sigma / (rho R0))).
+It thins at z = L/2 and breaks: the drop particles' connected components
+(particles closer than 1.5 dx) are counted over time; the minimum thread
+radius is tracked from the particles within dx of the neck plane.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .cases import Case
+from .two_phase import PB_FACTOR, _common, _drop_state, _interface, _measure, _observe, _square_build
+
+
+def _kinetic(sim):
+    P = sim.P
+    fl = P.real("kind") == 0
+    v = P.real("v")[fl]
+    return sim.comm.sum(float(0.5 * (P.real("m")[fl] * (v ** 2).sum(axis=1)).sum()))
+
+
+def _phase_masses(sim):
+    P = sim.P
+    fl = P.real("kind") == 0
+    ph = P.real("phase")[fl]
+    m = P.real("m")[fl]
+    return [sim.comm.sum(float(m[ph == k].sum())) for k in range(len(sim.model.phase_names))]
+
+
+def _observe_hard(sim, history, opts):
+    _observe(sim, history, opts)
+    history[-1] = history[-1] + (_kinetic(sim), tuple(_phase_masses(sim)))
+
+
+def _hard_common(sim, history):
+    t, ca, out, series = _common(sim, history)
+    ke = np.array([h[7] for h in history])
+    masses = np.array([h[8] for h in history])
+    series["kinetic_energy"] = ke.tolist()
+    late = t >= 0.75 * t[-1]
+    out.update({
+        "completed": True,  # an unstable run raises SimulationError before it gets here
+        "steps": sim.step,
+        "kinetic_energy_max": float(ke.max()),
+        "kinetic_energy_final": float(ke[-1]),
+        "kinetic_energy_late_over_max": float(ke[late].max() / ke.max()) if ke.max() > 0 else 0.0,
+        "phase_mass_drift": float(np.abs(masses - masses[0]).max() / masses[0].max()),
+        "spurious_ca_final": float(ca[-1]),
+        "spurious_ca_max": float(ca.max()),
+    })
+    return t, ca, out, series
+
+
+# --------------------------------------------------------------------------- bubble at rest
+def _bubble_build(N, opts):
+    dim = int(opts.get("dim", 2))
+    R = 1e-3
+    side = 4e-3 if dim == 2 else 3e-3
+    rho_w, rho_a, mu_w, mu_a, sigma = 1000.0, 1.2, 1e-3, 1.8e-5, 0.072
+    dx = 2.0 * R / N
+    h_factor = float(opts.get("h_factor", 1.5))
+    u_cap = math.sqrt(sigma / (rho_w * R))
+    c = [side / 2] * dim
+    shape = {"circle": {"center": c, "radius": R}} if dim == 2 else {"sphere": {"center": c, "radius": R}}
+    itf = _interface(opts, sigma, dx)
+    itf["liquid"] = "water"
+    return {
+        "name": "bubble_rest",
+        "dim": dim,
+        "domain": {"lo": [0.0] * dim, "hi": [side] * dim, "periodic": [True] * dim},
+        "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", "cubic_spline")},
+        "phases": {"water": {"rho0": rho_w, "mu": mu_w}, "air": {"rho0": rho_a, "mu": mu_a}},
+        "eos": {"sound_speed": float(opts.get("sound_speed", 10.0 * u_cap)),
+                "background_pressure": float(opts.get("pb_factor", PB_FACTOR)) * sigma / (h_factor * dx)},
+        "interface": itf,
+        "fluid": [{"shape": {"difference": [{"all": True}, shape]}, "phase": "water"},
+                  {"shape": shape, "phase": "air"}],
+        "time": {"end": 1.0, "max_steps": int(opts.get("steps", 20000))},
+    }
+
+
+def _bubble_measure(sim, history, opts):
+    t, ca, out, series = _hard_common(sim, history)
+    sigma = sim.model.sigma
+    dim = sim.model.dim
+    x, v, p, m, water = _drop_state(sim)
+    air = ~water
+    from .two_phase import _equivalent_radius, _jump
+
+    jump, Re = _jump(x, p, air, sim.model.dx, dim)  # inside the bubble minus outside
+    ref = (dim - 1) * sigma / Re
+    jumps = np.array([h[4] for h in history])  # _observe measured it about the water "drop"
+    late = t >= 0.5 * t[-1]
+    surface = (2 * math.pi * Re) if dim == 2 else 4 * math.pi * Re ** 2
+    speed = np.sqrt((v ** 2).sum(axis=1))
+    out.update({
+        "laplace_error": abs(jump - ref) / ref,
+        "pressure_jump": jump,
+        "pressure_jump_reference": ref,
+        "R_equivalent": Re,
+        "max_speed_air": float(speed[air].max()),
+        "max_speed_water": float(speed[water].max()),
+        "kinetic_over_surface_energy_max": out["kinetic_energy_max"] / (sigma * surface),
+        "spurious_ca": float(ca[-1]),
+        "series": series,
+    })
+    del jumps, late
+    return out
+
+
+# --------------------------------------------------------------------------- viscous drop
+def _viscous_build(N, opts):
+    raw = _square_build(N, opts)
+    raw["name"] = "viscous_drop"
+    ratio = float(opts.get("viscosity_ratio", 100.0))
+    raw["phases"]["drop"]["mu"] = float(opts.get("mu_drop", 1.0))
+    raw["phases"]["ambient"]["mu"] = raw["phases"]["drop"]["mu"] / ratio
+    raw["time"]["end"] = float(opts.get("end", 1.0))
+    return raw
+
+
+def _viscous_measure(sim, history, opts):
+    out = _measure(sim, history, opts, 0.3 / math.sqrt(math.pi))
+    series = out.pop("series")
+    _, _, hard, _ = _hard_common(sim, history)
+    out.update(hard)
+    series["kinetic_energy"] = [h[7] for h in history]
+    out["series"] = series
+    return out
+
+
+# --------------------------------------------------------------------------- filament
+FIL_R0 = 0.1
+
+
+def _filament_build(N, opts):
+    """N: particles across the thread diameter."""
+    R0 = FIL_R0
+    L = 9.0 * R0
+    side = 4.0 * R0
+    dx = 2.0 * R0 / N
+    # A whole number of spacings along every axis.
+    L = round(L / dx) * dx
+    side = round(side / dx) * dx
+    rho, mu, sigma = 1.0, float(opts.get("mu", 0.002)), 1.0
+    Uc = math.sqrt(sigma / (rho * R0))
+    amp = float(opts.get("amplitude", 0.05)) * Uc
+    c = side / 2
+    rr = f"sqrt((x - {c})**2 + (y - {c})**2)"
+    # u_r = amp cos(2 pi z / L) r / R0 inside (a smooth radial field, zero on the axis),
+    # decaying as R0 / r outside; its divergence is absorbed by the weak compressibility.
+    prof_in = f"{amp} * cos(2 * pi * z / {L}) / {R0}"
+    prof_out = f"{amp} * cos(2 * pi * z / {L}) * {R0} / ({rr})**2"
+    vin = [f"{prof_in} * (x - {c})", f"{prof_in} * (y - {c})", "0"]
+    vout = [f"{prof_out} * (x - {c})", f"{prof_out} * (y - {c})", "0"]
+    shape = {"cylinder": {"center": [c, c, 0.0], "axis": 2, "radius": R0}}
+    h_factor = float(opts.get("h_factor", 1.3))
+    itf = _interface(opts, sigma, dx)
+    itf["liquid"] = "drop"
+    return {
+        "name": "filament",
+        "dim": 3,
+        "domain": {"lo": [0.0, 0.0, 0.0], "hi": [side, side, L], "periodic": [True, True, True]},
+        "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", "cubic_spline")},
+        "phases": {"ambient": {"rho0": rho, "mu": mu}, "drop": {"rho0": rho, "mu": mu}},
+        "eos": {"sound_speed": float(opts.get("sound_speed", 10.0 * Uc)),
+                "background_pressure": float(opts.get("pb_factor", PB_FACTOR)) * sigma / (h_factor * dx)},
+        "interface": itf,
+        "fluid": [{"shape": {"difference": [{"all": True}, shape]}, "phase": "ambient", "velocity": vout},
+                  {"shape": shape, "phase": "drop", "velocity": vin}],
+        "time": {"end": float(opts.get("end", 12.0 * math.sqrt(rho * R0 ** 3 / sigma)))},
+    }
+
+
+def _components(x, dx, box, periodic):
+    """Number of connected components of a point set (pairs closer than 1.5 dx), periodic."""
+    from ..kernels.neighbours import build_neighbour_list
+
+    if x.shape[0] == 0:
+        return 0
+    # Periodic images by explicit copies near the faces (the set is small).
+    pts = [x]
+    ids = [np.arange(x.shape[0])]
+    r = 1.5 * dx
+    lo, hi = box
+    for a in range(x.shape[1]):
+        if not periodic[a]:
+            continue
+        L = hi[a] - lo[a]
+        allp = np.concatenate(pts)
+        allid = np.concatenate(ids)
+        for shift, sel in ((L, allp[:, a] < lo[a] + r), (-L, allp[:, a] > hi[a] - r)):
+            q = allp[sel].copy()
+            q[:, a] += shift
+            pts.append(q)
+            ids.append(allid[sel])
+    P = np.ascontiguousarray(np.concatenate(pts))
+    I = np.concatenate(ids)
+    offsets, nbr = build_neighbour_list(P, P.shape[0], P.shape[0], r)
+    parent = np.arange(x.shape[0])
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    rows = np.repeat(np.arange(P.shape[0]), np.diff(offsets))
+    for a, b in zip(I[rows], I[nbr]):
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+    return len({find(a) for a in range(x.shape[0])})
+
+
+def _observe_filament(sim, history, opts):
+    _observe_hard(sim, history, opts)
+    x, v, p, m, drop = _drop_state(sim)
+    dx = sim.model.dx
+    lo = sim.domain.lo
+    hi = sim.domain.hi
+    c0, c1 = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
+    L = hi[2] - lo[2]
+    xd = x[drop]
+    neck = np.abs(xd[:, 2] - (lo[2] + 0.5 * L)) < dx
+    r = np.sqrt((xd[neck, 0] - c0) ** 2 + (xd[neck, 1] - c1) ** 2)
+    r_neck = float(r.max() + 0.5 * dx) if r.size else 0.0
+    ncomp = _components(xd, dx, (lo, hi), sim.domain.periodic)
+    history[-1] = history[-1] + (r_neck, ncomp)
+
+
+def _filament_measure(sim, history, opts):
+    t, ca, out, series = _hard_common(sim, history)
+    r_neck = np.array([h[9] for h in history])
+    ncomp = np.array([h[10] for h in history])
+    broke = np.flatnonzero(ncomp >= 2)
+    tc = math.sqrt(1.0 * FIL_R0 ** 3 / sim.model.sigma)
+    series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist()})
+    out.update({
+        "broken": bool(broke.size > 0),
+        "breakup_time": float(t[broke[0]]) if broke.size else float("nan"),
+        "breakup_time_over_tc": float(t[broke[0]] / tc) if broke.size else float("nan"),
+        "capillary_time": tc,
+        "neck_radius_min_over_R0": float(r_neck.min() / FIL_R0),
+        "components_final": int(ncomp[-1]),
+        "series": series,
+    })
+    return out
+
+
+CASES = {
+    "bubble_rest": Case(
+        "bubble_rest", "air bubble at rest in water (density ratio 1000, sigma 0.072), R = 1 mm, 20,000 steps",
+        (20,), 16, _bubble_build, _bubble_measure,
+        {"R": 1e-3, "rho_water": 1000.0, "rho_air": 1.2, "sigma": 0.072, "dp_2d": 72.0,
+         "solution": "fluid at rest; dp = sigma / R (2D)"},
+        observe_every=200, observe=_observe_hard, error_metric="laplace_error"),
+    "viscous_drop": Case(
+        "viscous_drop", "square drop with viscosity ratio 100 (mu_drop 1, mu_ambient 0.01) relaxing to a circle",
+        (24,), 16, _viscous_build, _viscous_measure,
+        {"side": 0.3, "R": 0.3 / math.sqrt(math.pi), "sigma": 1.0, "viscosity_ratio": 100.0,
+         "dp": math.sqrt(math.pi) / 0.3},
+        observe_every=50, observe=_observe_hard, error_metric="laplace_error"),
+    "filament": Case(
+        "filament", "3D thread (R0 = 0.1, length 9 R0, periodic) breaking up by the Rayleigh-Plateau instability",
+        (10,), 8, _filament_build, _filament_measure,
+        {"R0": FIL_R0, "sigma": 1.0, "rho": 1.0, "mu": 0.002,
+         "solution": "inviscid Rayleigh-Plateau: fastest mode k R0 = 0.697, breakup after a few capillary times"},
+        observe_every=20, observe=_observe_filament, error_metric=""),
+}

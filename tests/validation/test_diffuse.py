@@ -1,0 +1,232 @@
+"""Diffuse interface (interface.model: diffuse, Cahn-Hilliard DI-SPH) at CI size.
+
+Full sweeps (both models side by side) are in docs/validation.md; here coarse
+runs check the physics that must hold at any resolution: the equilibrium
+profile and surface tension of the Cahn-Hilliard coefficients, the Laplace
+jump of a drop, conservation (momentum, sum of C, phase masses), the time-step
+limit, the wetting condition, and that nothing of the model exists when off.
+"""
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from psph.config import ConfigError, validate
+from psph.integrate import time_step
+from psph.model import build_model
+from psph.parallel.comm import Comm
+from psph.physics import diffuse
+from psph.simulation import Simulation
+from psph.validate.cases import CASES, run_case
+
+
+@pytest.fixture(scope="module")
+def comm():
+    from mpi4py import MPI
+
+    return Comm(MPI.COMM_SELF)
+
+
+def _drop_raw(N=12, **opts):
+    return CASES["static_drop"].build(N, {"model": "diffuse", "end": 0.01, **opts})
+
+
+# ----------------------------------------------------------------------------- equilibrium profile
+def _slab_sim(comm, width_dx=2.0, N=16, laplacian="brookshaw"):
+    """Periodic 2D box with a liquid slab |x - 0.5| < 0.25: two flat interfaces."""
+    dx = 1.0 / (4 * N)
+    raw = {
+        "dim": 2, "domain": {"lo": [0.0, 0.0], "hi": [1.0, 8 * dx], "periodic": [True, True]},
+        "resolution": {"dx": dx, "h_factor": 1.5},
+        "phases": {"gas": {"rho0": 1.0, "mu": 0.05}, "liq": {"rho0": 1.0, "mu": 0.05}},
+        "eos": {"sound_speed": 20.0},
+        "interface": {"model": "diffuse", "sigma": 1.0, "liquid": "liq", "width": width_dx * dx,
+                      "laplacian": laplacian, "relax_time": 40.0},
+        "fluid": [{"shape": {"box": {"lo": [0.25, -1.0], "hi": [0.75, 2.0]}}, "phase": "liq"},
+                  {"shape": {"all": True}, "phase": "gas"}],
+        "time": {"end": 1.0},
+    }
+    return Simulation(validate(raw), comm)
+
+
+@pytest.mark.parametrize("laplacian", ["brookshaw", "second_derivative"])
+def test_relaxed_profile_is_the_tanh_of_the_coefficients(comm, laplacian):
+    """The Cahn-Hilliard equilibrium of a flat interface is C = tanh(s / (sqrt 2 eps)):
+    after the initial relaxation the particles' C follows it, and the excess stress
+    kappa int |grad C|^2 ds equals sigma (the coefficients' definition)."""
+    sim = _slab_sim(comm, laplacian=laplacian)
+    P, m = sim.P, sim.model
+    x = P.real("x")[:, 0]
+    C = P.real("C")
+    s = np.minimum(x - 0.25, 0.75 - x)  # signed distance into the liquid, nearest interface
+    exact = np.tanh(s / (math.sqrt(2.0) * m.eps))
+    err = float(np.abs(C - exact).max())
+    # measured at eps = 2 dx, h = 1.5 dx: max |C - tanh| = 0.018 (brookshaw; 0.029 at
+    # eps = 1.5 dx); 0.137 (second_derivative, whose kernel Laplacian W'' + W'/r changes
+    # sign: the discrete equilibrium overshoots to |C| = 1.12; 0.18 at eps = 1.5 dx)
+    assert err < (0.03 if laplacian == "brookshaw" else 0.2), err
+    # sum of C conserved by the relaxation (it only redistributes C)
+    n_liq = int((P.real("phase") == m.liquid).sum())
+    assert C.sum() == pytest.approx(2 * n_liq - C.size, abs=1e-9)
+    # surface tension carried by the profile: kappa sum |grad C|^2 dx over one column,
+    # per interface, with the exact profile's gradient (the discrete one is smoothed by
+    # the kernel; that shortfall is what the Laplace-law tests measure).
+    col = np.abs(P.real("x")[:, 1] - P.real("x")[0, 1]) < 1e-12
+    g = (1.0 - exact[col] ** 2) / (math.sqrt(2.0) * m.eps)
+    sigma_exact = m.kappa * float((g ** 2).sum()) * m.dx / 2.0
+    assert sigma_exact == pytest.approx(m.sigma, rel=0.02)
+
+
+def test_coefficients_from_sigma_and_width():
+    kappa, beta = diffuse.coefficients(0.072, 1e-4)
+    assert math.sqrt(kappa / beta) == pytest.approx(1e-4)
+    assert 2 * math.sqrt(2) / 3 * math.sqrt(kappa * beta) == pytest.approx(0.072)
+
+
+@pytest.mark.parametrize("form", [0, 1])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_sph_laplacians_of_a_quadratic_on_a_lattice(form, dim):
+    """lap |x|^2 = 2 d at a lattice particle, both SPH Laplacians, within their lattice
+    moment error.  Measured (cubic spline) lap / 2d: brookshaw 0.995 (2D) / 1.001 (3D) at
+    h = 1.5 dx; second_derivative 0.889 / 0.888 at h = 1.5 dx (1.113 / 1.173 at 1.3 dx),
+    1.003 / 1.019 at h = 2 dx: the kernel Laplacian needs a wider kernel."""
+    from psph.kernels.neighbours import build_neighbour_list
+    from psph.kernels.smoothing import pair_wf
+
+    dx = 0.1
+    h = 0.15 if form == 0 else 0.2
+    k = 5
+    ax = (np.arange(-k, k + 1)) * dx
+    pts = np.stack(np.meshgrid(*([ax] * dim), indexing="ij"), axis=-1).reshape(-1, dim)
+    i0 = int(np.argmin((pts ** 2).sum(axis=1)))
+    pts = np.ascontiguousarray(np.concatenate([pts[i0:i0 + 1], np.delete(pts, i0, axis=0)]))
+    offsets, nbr = build_neighbour_list(pts, 1, pts.shape[0], 2 * h)
+    w, f = pair_wf(0, dim, h, pts, offsets, nbr, 1)
+    C = (pts ** 2).sum(axis=1)
+    vol = np.full(pts.shape[0], dx ** dim)
+    kind = np.zeros(pts.shape[0], np.int8)
+    lap = np.empty(1)
+    grad = np.empty((1, dim))
+    diffuse.colour_derivatives(1, offsets, nbr, f, pts, kind, C, vol, 0, h, dim, form, lap, grad)
+    assert lap[0] == pytest.approx(2 * dim, rel=0.02 if form == 0 else 0.03)
+    assert np.abs(grad[0]).max() < 1e-12  # symmetric stencil about the origin
+
+
+def test_wall_colour_wetting_condition():
+    """Eq. (5): a wall takes the fluid's mean colour plus the Jacqmin gradient over its distance."""
+    x = np.array([[0.0, 0.0], [0.0, 0.1]])  # wall at the origin, one fluid particle above it
+    kind = np.array([1, 0], np.int8)
+    offsets = np.array([0, 1, 1])
+    nbr = np.array([1])
+    w = np.array([1.0])
+    eps = 0.05
+    for theta, expect in ((90.0, 0.3), (60.0, 0.3 + 0.1 * 0.5 * (1 - 0.09) / (math.sqrt(2) * eps))):
+        C = np.array([0.0, 0.3])
+        diffuse.wall_colour(1, offsets, nbr, w, x, kind, C, math.cos(math.radians(theta)), eps, 2, C)
+        assert C[0] == pytest.approx(expect)
+        assert C[1] == 0.3
+
+
+def test_potential_force_vanishes_for_uniform_phi():
+    x = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]])
+    offsets = np.array([0, 2, 2, 2])
+    nbr = np.array([1, 2])
+    f = np.array([-3.0, -3.0])
+    a = np.zeros((3, 2))
+    diffuse.potential_force(1, offsets, nbr, f, x, np.zeros(3, np.int8), np.array([0.5, 0.2, -0.3]),
+                            np.full(3, 2.7), np.ones(3), np.full(3, 0.01), 2, a)
+    assert np.all(a == 0.0)
+
+
+# ----------------------------------------------------------------------------- drop at CI size
+@pytest.fixture(scope="module")
+def drop(comm):
+    return run_case("static_drop", 16, comm, {"model": "diffuse", "end": 0.5})
+
+
+def test_static_drop_laplace_jump_diffuse(drop):
+    m = drop["metrics"]
+    assert drop["model"] == "wcsph+diffuse-stress"
+    # measured at N = 16, t = 0.5, eps = h = 1.5 dx: see the value printed on failure
+    assert m["laplace_error"] < 0.05, m
+    assert m["pressure_jump"] > 0
+    assert m["spurious_ca"] < 1e-2, m
+    assert m["radius_error"] < 0.06, m
+
+
+def test_static_drop_diffuse_conserves(drop):
+    m = drop["metrics"]
+    # Korteweg stress pair form: antisymmetric -> total momentum at round-off
+    assert m["momentum_abs_max"] < 1e-12, m
+    # Cahn-Hilliard transport with symmetric pair weights: sum of C to round-off
+    assert m["colour_sum_drift"] < 1e-10, m
+    cs = drop["series"]["colour_sum"]
+    assert len(cs) > 10
+
+
+def test_model_off_allocates_nothing_of_the_diffuse_interface(comm):
+    raw = _drop_raw()
+    raw["interface"] = {"model": "none"}
+    sim = Simulation(validate(raw), comm)
+    for f in ("C", "gC", "phi", "cn"):
+        assert not sim.P.has(f)
+    assert not sim.solver.diffuse
+    names = set()
+    orig = sim.solver.halo.refresh
+    sim.solver.halo.refresh = lambda P, nm: (names.update(nm), orig(P, nm))[1]
+    sim.advance(1.0)
+    assert names <= {"x", "v", "rho", "p", "vol", "vv"}
+    assert "diffuse" not in sim.solver.timers
+    assert sim.integrator.last_limit not in ("capillary", "cahn_hilliard")
+
+
+def test_diffuse_refreshes_exactly_its_fields(comm):
+    sim = Simulation(validate(_drop_raw(relax_time=0.0)), comm)
+    assert sim.P.has("C") and sim.P.has("gC") and sim.P.has("phi") and not sim.P.has("cn")
+    C, ph = sim.P.real("C"), sim.P.real("phase")
+    assert np.array_equal(C, np.where(ph == sim.model.liquid, 1.0, -1.0))  # relax_time 0: sharp
+    calls = []
+    orig = sim.solver.halo.refresh
+    sim.solver.halo.refresh = lambda P, names: (calls.append(tuple(names)), orig(P, names))[1]
+    sim.advance(1.0)
+    assert calls.count(("phi", "gC")) == 2  # predictor and corrector
+    assert ("x", "v", "C") in calls  # the corrector's state refresh carries C
+    assert "cn" not in {n for c in calls for n in c}
+    assert "diffuse" in sim.solver.timers
+
+
+def test_cahn_hilliard_time_step_limit(comm):
+    m = build_model(validate(_drop_raw()))
+    # auto mobility: the CH limit on the lattice equals the acoustic limit at rest
+    dt, name = time_step(m, 0.0, 0.0)
+    assert m.mobility_auto
+    dt_ch = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, m.lattice_lambda, m.ch_factor)
+    dt_ac = m.cfl * m.h / m.c_max
+    assert dt_ch == pytest.approx(dt_ac, rel=1e-9)
+    raw = _drop_raw()
+    raw["interface"]["mobility"] = 10 * m.mobility
+    m2 = build_model(validate(raw))
+    dt2, name2 = time_step(m2, 0.0, 0.0)
+    assert name2 == "cahn_hilliard" and dt2 == pytest.approx(dt_ac / 10, rel=1e-9)
+    # the limit is a stability bound: 20 steps at 10x the auto mobility stay finite and bounded
+    sim = Simulation(validate(raw), comm)
+    for _ in range(20):
+        sim.advance(1.0)
+    assert sim.integrator.last_limit == "cahn_hilliard"
+    assert np.abs(sim.P.real("C")).max() < 1.2
+
+
+@pytest.mark.parametrize("change, key", [
+    (lambda r: r["interface"].update(form="curvature"), "interface.form"),
+    (lambda r: r["interface"].update(width=1e-6), "interface.width"),
+    (lambda r: r["interface"].update(mobility=-1.0), "interface.mobility"),
+    (lambda r: r["interface"].update(contact_angle=200.0), "interface.contact_angle"),
+    (lambda r: r["interface"].update(laplacian="fourth"), "interface.laplacian"),
+])
+def test_config_errors(change, key):
+    raw = copy.deepcopy(_drop_raw())
+    change(raw)
+    with pytest.raises(ConfigError) as e:
+        validate(raw)
+    assert key in str(e.value)
