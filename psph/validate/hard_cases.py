@@ -276,7 +276,7 @@ CASES = {
         observe_every=200, observe=_observe_hard, error_metric="laplace_error"),
     "viscous_drop": Case(
         "viscous_drop", "square drop with viscosity ratio 100 (mu_drop 1, mu_ambient 0.01) relaxing to a circle",
-        (24,), 16, _viscous_build, _viscous_measure,
+        (12, 24), 12, _viscous_build, _viscous_measure,
         {"side": 0.3, "R": 0.3 / math.sqrt(math.pi), "sigma": 1.0, "viscosity_ratio": 100.0,
          "dp": math.sqrt(math.pi) / 0.3},
         observe_every=50, observe=_observe_hard, error_metric="laplace_error"),

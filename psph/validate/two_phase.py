@@ -125,8 +125,9 @@ def _osc_build(N, opts):
     """Morris (2000) velocity-started drop; the same field inside and outside."""
     V0, r0 = float(opts.get("V0", 10.0)), 0.05
     e = f"exp(-hypot(x, y) / {r0})"
-    vel = [f"{V0} * (x / {r0}) * (1 - y**2 / ({r0} * hypot(x, y))) * {e}",
-           f"-{V0} * (y / {r0}) * (1 - x**2 / ({r0} * hypot(x, y))) * {e}"]
+    r = "maximum(hypot(x, y), 1e-300)"  # (a lattice particle may sit at the centre: u = 0 there)
+    vel = [f"{V0} * (x / {r0}) * (1 - y**2 / ({r0} * {r})) * {e}",
+           f"-{V0} * (y / {r0}) * (1 - x**2 / ({r0} * {r})) * {e}"]
     return _drop_config("oscillating_drop", N, opts, {"circle": {"center": [0.0, 0.0], "radius": OSC_R}},
                         2.0 * OSC_R / N, 0.05, 1.5, 3.0 * _osc_period_2d(), None, centred=True,
                         drop_velocity=vel, ambient_velocity=vel)
@@ -140,7 +141,7 @@ def _osc3d_build(N, opts):
     omega = 2 * math.pi / _osc_period_3d()
     A = 0.5 * float(opts.get("amplitude", 0.05)) * omega
     B = -2.0 / 3.0 * A * R ** 5
-    rr = "sqrt(x**2 + y**2 + z**2)"
+    rr = "maximum(sqrt(x**2 + y**2 + z**2), 1e-300)"
     inside = [f"{2 * A} * x", f"-{2 * A} * y", "0"]
     q = f"(x**2 - y**2)"
     outside = [f"{B} * (2 * x / {rr}**5 - 5 * {q} * x / {rr}**7)",
