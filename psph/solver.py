@@ -64,6 +64,7 @@ class Solver:
         self.n_rebuilds = 0
         self._wbuf = np.empty(0)
         self._fbuf = np.empty(0)
+        self._qbuf = np.empty((0, 3, 3))
         self.refresh_state = list(self.STATE_REFRESH)
         if model.density_method == "continuity":
             self.refresh_state.append("rho")
@@ -255,21 +256,27 @@ class Solver:
 
     def _diffuse_force(self, P: Particles, f: np.ndarray, a: np.ndarray, dC: np.ndarray | None) -> float:
         """Stage 4b: capillary force of the diffuse interface and dC/dt; returns max |a|^2."""
-        from .physics import csf, diffuse
+        from .physics import diffuse
 
         m = self.model
         A = P.arrays
         n_real = P.n_real
-        if m.interface_form == "stress":
-            q = np.empty((P.n, 3, 3))
+        t0 = time.perf_counter()
+        stress = m.interface_form == "stress"
+        if stress:
+            if self._qbuf.shape[0] < P.n:
+                self._qbuf = np.empty((int(P.n * 1.2) + 16, 3, 3))
+            q = self._qbuf[:P.n]
             diffuse.volume_stress(P.n, A["kind"], A["vol"], A["gC"], m.kappa, m.dim, q)
-            csf.stress_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q, m.dim, a)
         else:
-            diffuse.potential_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["C"], A["phi"],
-                                    A["rho"], A["vol"], m.dim, a)
+            q = self._qbuf[:0]
         out = dC if dC is not None else np.empty(n_real)
-        self.ch_lambda = diffuse.transport(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["phi"],
-                                           A["vol"], m.kid, m.h, m.dim, m.laplacian, m.mobility, out)
+        # One pass: capillary force + Cahn-Hilliard transport (the fusion halves the
+        # pair traffic of this stage; bench 2d_di).
+        self.ch_lambda = diffuse.force_and_transport(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q,
+                                                     A["C"], A["phi"], A["rho"], A["vol"], m.kid, m.h, m.dim,
+                                                     m.laplacian, stress, m.mobility, a, out)
+        self.timers.add("diffuse", time.perf_counter() - t0)
         fl_r = A["kind"][:n_real] == 0
         return float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
 

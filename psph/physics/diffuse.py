@@ -236,6 +236,63 @@ def potential_force(n_query, offsets, nbr, f, x, kind, C, phi, rho, vol, dim, a_
 
 
 @njit(cache=True, fastmath=False)
+def force_and_transport(n_query, offsets, nbr, f, x, kind, m, q, C, phi, rho, vol, kid, h, dim, form,
+                        stress, M, a_out, dC_out):
+    """The capillary force (stress: Eq. (4) with q = V^2 Pi from volume_stress; else the
+    potential form -C grad phi / rho) added to a_out, and dC/dt of Eq. (3), in one pass
+    over the pairs (the same sums as stress_force / potential_force and transport).
+    Returns the largest Gershgorin radius of the Laplacian."""
+    eta2 = ETA2_FACTOR * h * h
+    lam = 0.0
+    for i in range(n_query):
+        dC_out[i] = 0.0
+        if kind[i] != 0:
+            continue
+        pi = phi[i]
+        vi = vol[i]
+        acc0 = 0.0
+        acc1 = 0.0
+        acc2 = 0.0
+        ch = 0.0
+        rad = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            fk = f[k]
+            if fk == 0.0 or kind[j] != 0:
+                continue
+            x0 = x[i, 0] - x[j, 0]
+            x1 = x[i, 1] - x[j, 1] if dim > 1 else 0.0
+            x2 = x[i, 2] - x[j, 2] if dim > 2 else 0.0
+            g0 = fk * x0
+            g1 = fk * x1
+            g2 = fk * x2
+            dphi = phi[j] - pi
+            if stress:
+                acc0 += (q[i, 0, 0] + q[j, 0, 0]) * g0 + (q[i, 0, 1] + q[j, 0, 1]) * g1 + (q[i, 0, 2] + q[j, 0, 2]) * g2
+                acc1 += (q[i, 1, 0] + q[j, 1, 0]) * g0 + (q[i, 1, 1] + q[j, 1, 1]) * g1 + (q[i, 1, 2] + q[j, 1, 2]) * g2
+                acc2 += (q[i, 2, 0] + q[j, 2, 0]) * g0 + (q[i, 2, 1] + q[j, 2, 1]) * g1 + (q[i, 2, 2] + q[j, 2, 2]) * g2
+            else:
+                s = vol[j] * dphi
+                acc0 += s * g0
+                acc1 += s * g1
+                acc2 += s * g2
+            r2 = x0 * x0 + x1 * x1 + x2 * x2
+            gv = 0.5 * (vi + vol[j]) * _pair_weight(form, kid, r2, fk, h, dim, eta2)
+            ch += gv * dphi
+            rad += abs(gv)
+        dC_out[i] = M * ch
+        if rad > lam:
+            lam = rad
+        c = 1.0 / m[i] if stress else -C[i] / rho[i]
+        a_out[i, 0] += acc0 * c
+        if dim > 1:
+            a_out[i, 1] += acc1 * c
+        if dim > 2:
+            a_out[i, 2] += acc2 * c
+    return lam
+
+
+@njit(cache=True, fastmath=False)
 def wall_colour(n_query, offsets, nbr, w, x, kind, C, cos_theta, eps, dim, C_out):
     """Eq. (5): colour of the wall particles i < n_query from their fluid neighbours.
     A wall with no fluid neighbour keeps its colour."""
