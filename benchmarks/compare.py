@@ -2,14 +2,19 @@
 
     scripts/in-env python benchmarks/compare.py            # Taylor-Green N = 100, square drop N = 24
     scripts/in-env python benchmarks/compare.py --quick    # Taylor-Green N = 50, square drop N = 12
-        [--cases taylor_green,square_drop] [--tg N] [--sd N] [--variants matched|std|all]
+        [--cases taylor_green,square_drop] [--tg N[,N..]] [--sd N[,N..]] [--repeat K]
+        [--variants matched|std|all] [--psph-rev REV|worktree] [--wait-idle S]
         [--json benchmarks/results.json] [--doc docs/pysph_comparison.md]
 
 Run with psph's python (scripts/in-env).  One invocation runs every code on
 every case, one process at a time (a subprocess per run, one core each):
 
-  psph   `python -m psph validate CASE --resolution N --json F`, one rank (no
-         mpirun), NUMBA_NUM_THREADS=1; its wall_time_s is the time loop only
+  psph   benchmarks/psph_case.py CASE N: the function behind `python -m psph
+         validate CASE --resolution N --json F` (same build, loop, metrics and
+         JSON), which also notes the CPU time of the loop; one rank (no mpirun),
+         NUMBA_NUM_THREADS=1; psph is imported from a clean export of
+         --psph-rev (default HEAD), not from the working tree with other
+         people's uncommitted edits.  Its wall_time_s is the time loop only
          (setup excluded; a warm-up run first fills the Numba cache, so the
          first step loads compiled code instead of compiling it).
   PySPH  benchmarks/pysph_tg.py and benchmarks/pysph_square_drop.py with the
@@ -17,13 +22,15 @@ every case, one process at a time (a subprocess per run, one core each):
          OMP_NUM_THREADS=1; timed from the second step (setup, code generation
          and compilation excluded).
 
-Throughput is particle-steps per second (particles x steps / loop wall time);
-the ratio column is psph's throughput over PySPH's (> 1: psph faster per
-step).  A "step" is each code's own time step: psph's midpoint
-predictor-corrector evaluates the forces twice per step, PySPH's PEC
-integrator once, so the table also gives the ratio per force evaluation.
-The dt of the two codes differ slightly (each uses its own limits), so the
-wall time to reach t_end is listed too.
+Throughput is particle-steps per second of the loop (particles x steps / loop
+time), from the CPU time (robust on this shared 2-core machine, where other
+jobs take turns on the cores) and from the wall time; the ratio columns are
+psph's throughput over PySPH's (> 1: psph faster per step).  A "step" is each
+code's own time step: psph's midpoint predictor-corrector evaluates the forces
+twice per step, PySPH's PEC integrator once, so the table also gives the ratio
+per force evaluation.  The dt of the two codes differ slightly (each uses its
+own limits), so the steps to reach t_end differ too.  Before each timed run
+the script waits (--wait-idle) for the other processes to leave the cores.
 
 Writes the JSON (every run's full record) and the markdown table; the text
 under the "Notes" heading of an existing markdown file is kept.
@@ -45,6 +52,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 PYSPH_PY = os.path.join(HERE, ".pysph-venv", "bin", "python")
 NOTES_MARK = "## Notes"
+WAIT_IDLE = {"s": 120.0}  # before each timed run, wait up to this long for the machine to go quiet
 WARMUP_N = {"taylor_green": 10, "square_drop": 12}  # tiny psph runs that fill the Numba cache
 
 ONE_CORE = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
@@ -73,17 +81,23 @@ PSPH_SRC = {"dir": ROOT}  # where psph is imported from (set by --psph-rev)
 
 
 def psph_source(rev):
-    """A folder holding psph/ at git revision rev (exported once into benchmarks/.psph-src/), so the
-    benchmark does not pick up uncommitted edits of the working tree; 'worktree' uses the tree as is."""
+    """A folder holding psph/ at git revision rev (exported once into benchmarks/.psph-src/, keyed on the
+    tree of psph/), so the benchmark does not pick up uncommitted edits of the working tree; 'worktree'
+    uses the tree as is.  Returns (folder, description)."""
     if rev == "worktree":
         return ROOT, "worktree"
-    sha = subprocess.run(["git", "rev-parse", rev], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
-    dest = os.path.join(HERE, ".psph-src", sha[:12])
+
+    def git(*a):
+        return subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+
+    sha = git("rev-parse", rev)
+    tree = git("rev-parse", f"{sha}:psph")
+    dest = os.path.join(HERE, ".psph-src", tree[:12])
     if not os.path.isdir(os.path.join(dest, "psph")):
         os.makedirs(dest, exist_ok=True)
         arch = subprocess.run(["git", "archive", sha, "psph"], cwd=ROOT, capture_output=True, check=True).stdout
         subprocess.run(["tar", "-x", "-C", dest], input=arch, check=True)
-    return dest, sha
+    return dest, f"{sha[:12]} (psph/ tree {tree[:12]})"
 
 
 def _env():
@@ -105,11 +119,58 @@ def _loadavg():
         return None
 
 
-def _run(cmd, log, timeout=3600, cwd=None):
+def _cpu_times():
+    """(busy, total) jiffies of all CPUs from /proc/stat (None where unreadable)."""
+    try:
+        with open("/proc/stat") as fh:
+            f = [int(x) for x in fh.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    idle = f[3] + (f[4] if len(f) > 4 else 0)
+    return sum(f) - idle, sum(f)
+
+
+def busy_cores(interval=1.0):
+    """Cores busy over the next `interval` seconds (all processes)."""
+    a = _cpu_times()
+    time.sleep(interval)
+    b = _cpu_times()
+    if a is None or b is None or b[1] == a[1]:
+        return None
+    return (b[0] - a[0]) / (b[1] - a[1]) * (os.cpu_count() or 1)
+
+
+def wait_idle(limit_s, threshold=0.5):
+    """Wait (at most limit_s) until the other processes use less than `threshold` cores."""
+    t0 = time.time()
+    while True:
+        b = busy_cores(2.0)
+        if b is None or b < threshold or time.time() - t0 > limit_s:
+            return b
+        print(f"  (machine busy: {b:.1f} cores in use by others; waiting)", flush=True)
+
+
+LAST_RUN = {}
+
+
+def _run(cmd, log, timeout=3600, cwd=None, idle_wait=None):
     print("+ " + " ".join(shlex.quote(c) for c in cmd), flush=True)
+    others_before = wait_idle(WAIT_IDLE["s"] if idle_wait is None else idle_wait)
+    import resource
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    c0 = _cpu_times()
     t0 = time.perf_counter()
     p = subprocess.run(cmd, cwd=cwd or ROOT, env=_env(), capture_output=True, text=True, timeout=timeout)
     wall = time.perf_counter() - t0
+    c1 = _cpu_times()
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
+    busy = (c1[0] - c0[0]) / (c1[1] - c0[1]) * (os.cpu_count() or 1) if c0 and c1 and c1[1] > c0[1] else None
+    LAST_RUN.clear()
+    LAST_RUN.update({"process_wall_s": wall, "process_cpu_s": cpu, "cpu_share": cpu / wall if wall > 0 else None,
+                     "others_busy_cores_before": others_before,
+                     # cores used by everything else during the run (ours is cpu / wall)
+                     "others_busy_cores_during": max(0.0, busy - cpu / wall) if busy is not None and wall > 0 else None})
     with open(log, "a") as fh:
         fh.write(f"\n$ {' '.join(cmd)}\n{p.stdout}\n{p.stderr}\n")
     if p.returncode != 0:
@@ -133,21 +194,23 @@ def ensure_pysph(log):
 
 def psph_case(case, N, tmp, log):
     out = os.path.join(tmp, f"psph_{case}_{N}.json")
-    cmd = [sys.executable, "-m", "psph", "validate", case, "--resolution", str(N), "--json", out]
+    cmd = [sys.executable, os.path.join(HERE, "psph_case.py"), case, str(N), "--json", out]
     la0 = _loadavg()
-    proc_wall = _run(cmd, log, cwd=PSPH_SRC["dir"])
+    _run(cmd, log, cwd=PSPH_SRC["dir"])
     r = json.load(open(out))[0]
     if r["ranks"] != 1:
         raise RuntimeError(f"psph ran on {r['ranks']} ranks, expected 1")
     r.pop("series", None)
+    ps = r["particles"] * r["steps"]
     rec = {
-        "code": "psph", "label": "psph validate " + case + " (defaults)", "case": case, "resolution": N,
-        "particles": r["particles"], "steps": r["steps"], "loop_s": r["wall_time_s"],
+        "code": "psph", "label": "validate defaults", "case": case, "resolution": N,
+        "particles": r["particles"], "steps": r["steps"], "loop_s": r["wall_time_s"], "loop_cpu_s": r["loop_cpu_s"],
         "force_evaluations_per_step": 2,
-        "s_per_particle_step": r["wall_time_s"] / (r["particles"] * r["steps"]),
-        "particle_steps_per_s": r["particle_steps_per_s"],
-        "metrics": r["metrics"], "process_wall_s": proc_wall, "loadavg_before": la0, "loadavg_after": _loadavg(),
-        "command": "NUMBA_NUM_THREADS=1 " + " ".join(["python"] + cmd[1:-2] + ["--json", "F"]),
+        "s_per_particle_step": r["wall_time_s"] / ps, "s_per_particle_step_cpu": r["loop_cpu_s"] / ps,
+        "particle_steps_per_s": r["particle_steps_per_s"], "particle_steps_per_cpu_s": ps / r["loop_cpu_s"],
+        "metrics": r["metrics"], **LAST_RUN, "loadavg_before": la0, "loadavg_after": _loadavg(),
+        "command": f"NUMBA_NUM_THREADS=1 python -m psph validate {case} --resolution {N} --json F",
+        "command_with_cpu_time": f"NUMBA_NUM_THREADS=1 python benchmarks/psph_case.py {case} {N} --json F",
         "raw": r,
     }
     return rec
@@ -160,12 +223,23 @@ def pysph_case(py, case, N, label, extra, tmp, log):
     else:
         cmd = [py, os.path.join(HERE, "pysph_square_drop.py"), "--n", str(N)] + extra
     la0 = _loadavg()
-    proc_wall = _run(cmd + ["--json", out], log)
+    _run(cmd + ["--json", out], log)
     r = json.load(open(out))
-    r.update({"label": label, "process_wall_s": proc_wall, "loadavg_before": la0, "loadavg_after": _loadavg(),
+    ps = r["particles"] * r["timed_steps"]
+    r["s_per_particle_step_cpu"] = r["loop_cpu_s"] / ps
+    r["particle_steps_per_cpu_s"] = ps / r["loop_cpu_s"]
+    r.update({"label": label, **LAST_RUN, "loadavg_before": la0, "loadavg_after": _loadavg(),
               "command": "OMP_NUM_THREADS=1 " + " ".join(
                   ["benchmarks/.pysph-venv/bin/python", os.path.relpath(cmd[1], ROOT)] + cmd[2:])})
     return r
+
+
+def _best(runs):
+    """The run with the least loop CPU time; every run's timings are kept under 'trials'."""
+    best = dict(min(runs, key=lambda r: r["loop_cpu_s"]))
+    best["trials"] = [{k: r.get(k) for k in ("loop_s", "loop_cpu_s", "cpu_share", "others_busy_cores_during")}
+                      for r in runs]
+    return best
 
 
 def machine():
@@ -213,20 +287,25 @@ def write_doc(res, path, argv_used):
              "`benchmarks/results.json`. Regenerate with the commands at the end; the text under "
              "\"Notes\" is kept.\n")
     L.append(f"Machine: {m['cpu']}, {m['cores']} cores, {m['memory_gib']} GiB, {m['os']}, Python {m['python']}; "
-             f"psph {res.get('psph_rev', m['psph_commit'])[:12]}, PySPH {res.get('pysph_version', '?')}. Date: {res['date']}. "
+             f"psph {res.get('psph_rev', m['psph_commit'])}, PySPH {res.get('pysph_version', '?')}. Date: {res['date']}. "
              f"One core per run, runs one after the other (psph: one rank, NUMBA_NUM_THREADS=1; PySPH: "
-             f"--no-openmp, OMP_NUM_THREADS=1). The machine is shared with other jobs: the load average "
-             f"before each run is in the JSON.\n")
+             f"--no-openmp, OMP_NUM_THREADS=1). The machine is shared with other jobs: the last column "
+             f"gives each run's CPU share (process CPU time / wall time; 1.00: it had a core to itself) and the "
+             f"mean number of cores the other processes used meanwhile ({m['cores']} cores in all).\n")
     if res.get("pysph_error"):
         L.append(f"**PySPH could not be installed, only psph ran:**\n\n```\n{res['pysph_error']}\n```\n")
     for c in res["cases"]:
         case = c["case"]
         L.append(f"## {case}, N = {c['resolution']}\n")
         L.append(c["setup"] + "\n")
+        if c.get("repeat", 1) > 1:
+            L.append(f"Each code ran {c['repeat']} times, alternating; the table gives each one's fastest run "
+                     f"(least loop CPU time); all runs' times are under \"trials\" in the JSON.\n")
         mcols = METRICS[case]
-        head = ["code / configuration", "particles", "steps", "force evals / step", "loop wall s",
-                "s / particle-step", "particle-steps / s", "psph / PySPH throughput",
-                "same, per force evaluation"] + [lbl for _, lbl in mcols]
+        head = ["code / configuration", "particles", "steps", "force evals / step", "loop wall s", "loop CPU s",
+                "s / particle-step (CPU)", "particle-steps / s (wall)", "psph / PySPH throughput (CPU)",
+                "same (wall)", "per force evaluation (CPU)"] + [lbl for _, lbl in mcols] + [
+                "CPU share / others' cores"]
         L.append("| " + " | ".join(head) + " |")
         L.append("|" + "---|" * len(head))
         ps = c["psph"]
@@ -234,14 +313,17 @@ def write_doc(res, path, argv_used):
             if r is None:
                 continue
             if r["code"] == "psph":
-                ratio, ratio_e = "1 (reference)", ""
+                ratios = ["1 (reference)", "", ""]
             else:
-                ratio = f"**{ps['particle_steps_per_s'] / r['particle_steps_per_s']:.2f}x**"
-                ratio_e = f"{ps['particle_steps_per_s'] * ps['force_evaluations_per_step'] / (r['particle_steps_per_s'] * r['force_evaluations_per_step']):.2f}x"
-            row = [("psph: " if r["code"] == "psph" else "PySPH: ") + r["label"].replace("psph validate ", ""),
+                rc = ps["particle_steps_per_cpu_s"] / r["particle_steps_per_cpu_s"]
+                rw = ps["particle_steps_per_s"] / r["particle_steps_per_s"]
+                re_ = rc * ps["force_evaluations_per_step"] / r["force_evaluations_per_step"]
+                ratios = [f"**{rc:.2f}x**", f"{rw:.2f}x", f"{re_:.2f}x"]
+            row = [("psph: " if r["code"] == "psph" else "PySPH: ") + r["label"],
                    f"{r['particles']:,}", str(r["steps"]), str(r["force_evaluations_per_step"]),
-                   f"{r['loop_s']:.1f}", f"{r['s_per_particle_step']:.3g}", f"{r['particle_steps_per_s']:.3g}",
-                   ratio, ratio_e] + [_fmt(r["metrics"].get(k)) for k, _ in mcols]
+                   f"{r['loop_s']:.1f}", f"{r['loop_cpu_s']:.1f}", f"{r['s_per_particle_step_cpu']:.3g}",
+                   f"{r['particle_steps_per_s']:.3g}"] + ratios + [_fmt(r["metrics"].get(k)) for k, _ in mcols] + [
+                   f"{r.get('cpu_share') or 0:.2f} / {r.get('others_busy_cores_during') or 0:.2f}"]
             L.append("| " + " | ".join(row) + " |")
         L.append("")
     L.append("## Reproduce\n")
@@ -252,6 +334,8 @@ def write_doc(res, path, argv_used):
         for r in [c["psph"]] + c["pysph"]:
             if r is not None:
                 L.append("    " + r["command"])
+        if c["psph"] is not None:
+            L.append("    " + c["psph"]["command_with_cpu_time"] + "   # the same run, with the loop's CPU time")
     L.append("")
     L.append(notes if notes else NOTES_MARK + "\n\n(none yet)\n")
     with open(path, "w") as fh:
@@ -293,25 +377,30 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller resolutions (TG 50, square drop 12)")
     ap.add_argument("--cases", default="taylor_green,square_drop")
-    ap.add_argument("--tg", type=int, default=None, help="Taylor-Green N (default 100, --quick 50)")
-    ap.add_argument("--sd", type=int, default=None, help="square-drop N (default 24, --quick 12)")
+    ap.add_argument("--tg", default=None, help="Taylor-Green N, or a comma-separated list (default 100, --quick 50)")
+    ap.add_argument("--sd", default=None, help="square-drop N, or a list (default 24, --quick 12)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="run each code K times, alternating, and keep its fastest run (default 1)")
     ap.add_argument("--variants", default="std", choices=["matched", "std", "all"],
                     help="PySPH configurations: matched (the one closest to psph's), std (also PySPH's EDAC "
                          "Taylor-Green, the default), all (also the example defaults: plain wcsph, morris/quintic)")
     ap.add_argument("--psph-rev", default="HEAD",
                     help="git revision of psph to run (exported into benchmarks/.psph-src/; default HEAD), "
                          "or 'worktree' for the working tree with its uncommitted edits")
+    ap.add_argument("--wait-idle", type=float, default=120.0, metavar="S",
+                    help="before each timed run wait up to S seconds until other processes use < 0.5 cores")
     ap.add_argument("--json", default=os.path.join(HERE, "results.json"))
     ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "pysph_comparison.md"))
     args = ap.parse_args(argv)
-    res_N = {"taylor_green": args.tg or (50 if args.quick else 100),
-             "square_drop": args.sd or (12 if args.quick else 24)}
+    res_N = {"taylor_green": [int(x) for x in (args.tg or ("50" if args.quick else "100")).split(",")],
+             "square_drop": [int(x) for x in (args.sd or ("12" if args.quick else "24")).split(",")]}
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
     for c in cases:
         if c not in res_N:
             ap.error(f"unknown case {c!r}")
 
     PSPH_SRC["dir"], psph_rev = psph_source(args.psph_rev)
+    WAIT_IDLE["s"] = args.wait_idle
     log = os.path.join(HERE, "compare.log")
     open(log, "w").close()
     tmp = tempfile.mkdtemp(prefix="psph_vs_pysph_")
@@ -332,18 +421,24 @@ def main(argv=None):
     # Warm-up: fill psph's Numba cache (compiles on a fresh checkout) so the timed runs load it.
     for c in cases:
         _run([sys.executable, "-m", "psph", "validate", c, "--resolution", str(WARMUP_N[c]), "--opt", "end=0.005"], log,
-             cwd=PSPH_SRC["dir"])
+             cwd=PSPH_SRC["dir"], idle_wait=0)
 
     for c in cases:
-        N = res_N[c]
-        entry = {"case": c, "resolution": N, "setup": SETUP[c], "psph": None, "pysph": []}
-        entry["psph"] = psph_case(c, N, tmp, log)
-        if py:
-            for label, extra in PYSPH_RUNS[c][args.variants]:
-                entry["pysph"].append(pysph_case(py, c, N, label, extra, tmp, log))
-        res["cases"].append(entry)
-        with open(args.json, "w") as fh:  # after every case: a partial result survives an interruption
-            json.dump(res, fh, indent=2, default=float)
+        for N in res_N[c]:
+            entry = {"case": c, "resolution": N, "setup": SETUP[c], "psph": None, "pysph": [], "repeat": args.repeat}
+            variants = PYSPH_RUNS[c][args.variants] if py else []
+            trials = {"psph": []}
+            for v in variants:
+                trials[v[0]] = []
+            for _ in range(args.repeat):  # alternate the codes, keep each one's fastest run (least CPU time)
+                trials["psph"].append(psph_case(c, N, tmp, log))
+                for label, extra in variants:
+                    trials[label].append(pysph_case(py, c, N, label, extra, tmp, log))
+            entry["psph"] = _best(trials["psph"])
+            entry["pysph"] = [_best(trials[label]) for label, _ in variants]
+            res["cases"].append(entry)
+            with open(args.json, "w") as fh:  # after every case: a partial result survives an interruption
+                json.dump(res, fh, indent=2, default=float)
 
     with open(args.json, "w") as fh:
         json.dump(res, fh, indent=2, default=float)
@@ -352,9 +447,10 @@ def main(argv=None):
     for c in res["cases"]:
         ps = c["psph"]
         for r in c["pysph"]:
-            print(f"{c['case']} N={c['resolution']}: psph {ps['particle_steps_per_s']:.3g} vs PySPH "
-                  f"[{r['label']}] {r['particle_steps_per_s']:.3g} particle-steps/s: "
-                  f"ratio {ps['particle_steps_per_s'] / r['particle_steps_per_s']:.2f}")
+            print(f"{c['case']} N={c['resolution']}: psph {ps['particle_steps_per_cpu_s']:.3g} vs PySPH "
+                  f"[{r['label']}] {r['particle_steps_per_cpu_s']:.3g} particle-steps per CPU second: ratio "
+                  f"{ps['particle_steps_per_cpu_s'] / r['particle_steps_per_cpu_s']:.2f} "
+                  f"(wall: {ps['particle_steps_per_s'] / r['particle_steps_per_s']:.2f})")
     return 0
 
 

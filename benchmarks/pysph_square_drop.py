@@ -95,6 +95,7 @@ def main(argv=None):
     class SD(sd.SquareDroplet):
         hist: list = []
         t_loop0 = None
+        c_loop0 = None
 
         def state(self):
             pa = self.particles[0]
@@ -112,6 +113,7 @@ def main(argv=None):
         def pre_step(self, solver):
             if solver.count == 1:
                 self.t_loop0 = time.perf_counter()
+                self.c_loop0 = time.process_time()
 
         def post_step(self, solver):
             if (solver.count + 1) % OBSERVE_EVERY == 0:
@@ -131,13 +133,16 @@ def main(argv=None):
     n = int((pa.tag == 0).sum())
     app.observe(0.0)
     t1 = time.perf_counter()
+    c1 = time.process_time()
     solver.solve(show_progress=False)
     t2 = time.perf_counter()
+    c2 = time.process_time()
     steps = int(solver.count)
     t_end = float(solver.t)
     if app.hist[-1][0] < t_end - 1e-12:
         app.observe(t_end)
     loop_s = t2 - (app.t_loop0 if app.t_loop0 is not None else t1)
+    loop_cpu_s = c2 - (app.c_loop0 if app.c_loop0 is not None else c1)
     timed_steps = steps - 1 if app.t_loop0 is not None else steps
 
     x, v, p, c = app.state()
@@ -181,6 +186,7 @@ def main(argv=None):
         "setup_s": setup_s,
         "solve_s": t2 - t1,
         "loop_s": loop_s,
+        "loop_cpu_s": loop_cpu_s,
         "timed_steps": timed_steps,
         "s_per_particle_step": loop_s / (timed_steps * n),
         "particle_steps_per_s": timed_steps * n / loop_s,
@@ -189,7 +195,7 @@ def main(argv=None):
         "python": platform.python_version(),
     }
     print(f"pysph square_drop {args.scheme}/{args.kernel} n={args.n}: {n} particles, {steps} steps, "
-          f"loop {loop_s:.2f} s, {res['particle_steps_per_s']:.3g} particle-steps/s; jump {jump_mean:.3f} "
+          f"loop {loop_s:.2f} s (CPU {loop_cpu_s:.2f} s), {res['particle_steps_per_s']:.3g} particle-steps/s; jump {jump_mean:.3f} "
           f"(laplace_error {metrics['laplace_error']:.4f}), radius_error {metrics['radius_error']:.4f}, "
           f"spurious_ca {metrics['spurious_ca']:.3g}", flush=True)
     if args.json:

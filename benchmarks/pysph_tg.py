@@ -73,6 +73,7 @@ def main(argv=None):
     class TG(TaylorGreen):
         hist: list = []
         t_loop0 = None
+        c_loop0 = None
 
         def _vmax(self, solver):
             pa = self.particles[0]
@@ -82,6 +83,7 @@ def main(argv=None):
         def pre_step(self, solver):
             if solver.count == 1:  # start of the second step: everything is compiled now
                 self.t_loop0 = time.perf_counter()
+                self.c_loop0 = time.process_time()
 
         def post_step(self, solver):
             # called before solver.count / solver.t advance
@@ -107,13 +109,16 @@ def main(argv=None):
     n = int((pa.tag == 0).sum())
     app.hist.append((0.0, app._vmax(solver)))
     t1 = time.perf_counter()
+    c1 = time.process_time()
     solver.solve(show_progress=False)
     t2 = time.perf_counter()
+    c2 = time.process_time()
     steps = int(solver.count)
     t_end = float(solver.t)
     if not app.hist or app.hist[-1][0] < t_end - 1e-12:
         app.hist.append((t_end, app._vmax(solver)))
     loop_s = t2 - (app.t_loop0 if app.t_loop0 is not None else t1)
+    loop_cpu_s = c2 - (app.c_loop0 if app.c_loop0 is not None else c1)
     timed_steps = steps - 1 if app.t_loop0 is not None else steps
 
     t = np.array([h[0] for h in app.hist])
@@ -142,6 +147,7 @@ def main(argv=None):
         "setup_s": setup_s,
         "solve_s": t2 - t1,
         "loop_s": loop_s,
+        "loop_cpu_s": loop_cpu_s,
         "timed_steps": timed_steps,
         "s_per_particle_step": loop_s / (timed_steps * n),
         "particle_steps_per_s": timed_steps * n / loop_s,
@@ -152,7 +158,7 @@ def main(argv=None):
         "python": platform.python_version(),
     }
     print(f"pysph taylor_green {args.scheme}/{args.variant} nx={args.nx}: {n} particles, {steps} steps, "
-          f"loop {loop_s:.2f} s, {res['particle_steps_per_s']:.3g} particle-steps/s; decay_rate {slope:.4f} "
+          f"loop {loop_s:.2f} s (CPU {loop_cpu_s:.2f} s), {res['particle_steps_per_s']:.3g} particle-steps/s; decay_rate {slope:.4f} "
           f"(error {res['metrics']['decay_rate_error']:.4f}), l1_error {l1:.4f}", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
