@@ -59,6 +59,7 @@ inflow:   # inflow buffers (psph/open_boundaries.py) (a list of entries)
     flow_rate: null   # [m^3/s (2D: m^2/s)] volumetric flow rate Q (number or expression of params); speed = Q / (N dx^(dim-1)) with N the lattice points of one layer, so the injected particle volume is Q t exactly; give flow_rate or velocity (may be null)
     velocity: null   # [m/s] speed of the buffer along 'direction' (number or expression of params), instead of flow_rate (may be null)
     pressure: 0.0   # [Pa] gauge pressure of the buffer particles (their density is the EOS density of it): the pressure the injected fluid meets at the buffer exit, e.g. the hydrostatic head of a pool (number or expression of params)
+    ramp_time: 0.0   # [s] the speed rises smoothly, (1 - cos(pi t / ramp_time)) / 2, from 0 at time.start; 0: the full speed at once (an impulsive start rings the injected gas acoustically) (>= 0)
 outflow:   # outlet zones (psph/open_boundaries.py); faces without walls are open anyway: particles leaving through them are removed (a list of entries)
   -
     shape:   # [required] [-] the outlet zone: {box: ...} (3D also {cylinder: ...} along the direction axis); at least the kernel support plus one spacing thick along the direction
@@ -67,6 +68,7 @@ outflow:   # outlet zones (psph/open_boundaries.py); faces without walls are ope
     flow_rate: null   # [m^3/s (2D: m^2/s)] volumetric rate withdrawn: speed = Q / the zone's geometric cross-section (number or expression of params); give flow_rate or velocity (may be null)
     velocity: null   # [m/s] speed of the zone along 'direction' (number or expression of params), instead of flow_rate (may be null)
     pressure: 0.0   # [Pa] density.method continuity: the zone particles' density is held at the EOS density of this gauge pressure (a pressure reservoir); null: not held; unused with summation (may be null)
+    ramp_time: 0.0   # [s] the speed rises smoothly from 0 at time.start over this time (as for inflow) (>= 0)
 wall_repulsion:   # optional extra wall force
   enabled: false   # [-] Lennard-Jones repulsion from wall particles (Eq. 10)
   strength: null   # [m^2/s^2] D of Eq. 10; null: 15 |g| dx as in the paper (or 15 c0^2 dx / L without gravity) (> 0; may be null)

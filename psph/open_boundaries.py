@@ -166,6 +166,7 @@ class Inflow:
     template: dict  # field -> value of one buffer particle
     layer_volume: float  # N dx^dim
     layer_mass: float
+    ramp: float = 0.0  # (s) the speed rises as (1 - cos(pi t / ramp)) / 2 over this time
     advance: float = 0.0  # distance the newest layer has moved from the entry row
     layers: int = 0  # layers created so far
 
@@ -182,6 +183,7 @@ class Outlet:
     exit: float
     phases: np.ndarray  # phase indices that may join
     rho: np.ndarray | None  # per phase: density held in the zone (continuity only), or None
+    ramp: float = 0.0
 
 
 @dataclass
@@ -227,7 +229,8 @@ class OpenBoundaries:
             self.inflows.append(Inflow(
                 index=k, code=code, axis=axis, sign=sign, speed=float(abs(vel[axis])), velocity=vel,
                 exit=hi if sign > 0 else lo, entry_row=entry, pattern=pattern, template=template,
-                layer_volume=n_layer * self.dx ** self.dim, layer_mass=n_layer * float(template["m"])))
+                layer_volume=n_layer * self.dx ** self.dim, layer_mass=n_layer * float(template["m"]),
+                ramp=float(inf["ramp_time"])))
         self.outlets: list[Outlet] = []
         names = list(cfg["phases"])
         for k, out in enumerate(cfg.get("outflow") or []):
@@ -246,7 +249,9 @@ class OpenBoundaries:
                 p = scalar(out["pressure"], cfg)
                 rho = model.rho0 * (1.0 + p / model.B) ** (1.0 / model.gamma)
             self.outlets.append(Outlet(index=k, code=-1 - k, axis=axis, sign=sign, speed=speed, velocity=vel,
-                                       shape=shape, exit=hi if sign > 0 else lo, phases=phases, rho=rho))
+                                       shape=shape, exit=hi if sign > 0 else lo, phases=phases, rho=rho,
+                                       ramp=float(out["ramp_time"])))
+        self.t_start = float(cfg["time"]["start"])
         self.next_gid = int(scene.count)
         self.mass_in = 0.0
         self.n_created = 0
@@ -284,13 +289,18 @@ class OpenBoundaries:
         return "; ".join(parts)
 
     # ------------------------------------------------------------------ stepping
-    def velocities(self, zone: np.ndarray) -> np.ndarray:
-        """Prescribed velocity of each zone particle (rows of `zone` != 0)."""
+    def ramp(self, b, t: float) -> float:
+        """Factor of the full speed of inflow/outlet b at time t (smooth start)."""
+        s = t - self.t_start
+        if b.ramp <= 0.0 or s >= b.ramp:
+            return 1.0
+        return 0.5 * (1.0 - math.cos(math.pi * max(s, 0.0) / b.ramp))
+
+    def velocities(self, zone: np.ndarray, t: float) -> np.ndarray:
+        """Prescribed velocity at time t of each zone particle (rows of `zone` != 0)."""
         v = np.zeros((zone.size, self.dim))
-        for f in self.inflows:
-            v[zone == f.code] = f.velocity
-        for o in self.outlets:
-            v[zone == o.code] = o.velocity
+        for b in self.inflows + self.outlets:
+            v[zone == b.code] = self.ramp(b, t) * b.velocity
         return v
 
     def before_step(self, P) -> None:
@@ -299,16 +309,17 @@ class OpenBoundaries:
         self._idx = np.flatnonzero(zone != 0)
         self._x0 = P.real("x")[self._idx].copy()
 
-    def after_step(self, P, dt: float, decomp, rank: int) -> StepResult:
-        """Prescribed motion, release at buffer exits, joining and leaving outlet
-        zones, new inflow layers (on the owner rank only)."""
+    def after_step(self, P, t: float, dt: float, decomp, rank: int) -> StepResult:
+        """After the step from t to t + dt: prescribed motion, release at buffer
+        exits, joining and leaving outlet zones, new inflow layers (on the owner
+        rank only)."""
         res = StepResult()
         idx = self._idx
+        t1 = t + dt
         if idx is not None and idx.size:
             zone = P.real("zone")[idx]
-            vp = self.velocities(zone)
-            P.real("x")[idx] = self._x0 + dt * vp
-            P.real("v")[idx] = vp
+            P.real("x")[idx] = self._x0 + dt * self.velocities(zone, t + 0.5 * dt)  # midpoint of the ramp
+            P.real("v")[idx] = self.velocities(zone, t1)
             for f in self.inflows:
                 sel = idx[zone == f.code]
                 if sel.size:
@@ -336,7 +347,7 @@ class OpenBoundaries:
                 if cand.size:
                     cand = cand[np.isin(phase[cand], o.phases) & o.shape.contains(x[cand])]
                     zone[cand] = o.code
-                    P.real("v")[cand] = o.velocity
+                    P.real("v")[cand] = self.ramp(o, t1) * o.velocity
                     if o.rho is not None:
                         P.real("rho")[cand] = o.rho[phase[cand]]
             gone = np.zeros(P.n_real, dtype=bool)
@@ -348,7 +359,7 @@ class OpenBoundaries:
                 P.keep_real(~gone)
         # new inflow layers
         for f in self.inflows:
-            f.advance += f.speed * dt
+            f.advance += self.ramp(f, t + 0.5 * dt) * f.speed * dt
             while f.advance >= self.dx * (1.0 - 1e-9):
                 f.advance = max(f.advance - self.dx, 0.0)
                 res.created += self._create_layer(P, f, decomp, rank)

@@ -64,6 +64,9 @@ INFLOW_BLOCK = Section(
                         doc="gauge pressure of the buffer particles (their density is the EOS density of it): the "
                             "pressure the injected fluid meets at the buffer exit, e.g. the hydrostatic head of a pool "
                             "(number or expression of params)"),
+        "ramp_time": Key("float", default=0.0, min=0, unit="s",
+                         doc="the speed rises smoothly, (1 - cos(pi t / ramp_time)) / 2, from 0 at time.start; "
+                             "0: the full speed at once (an impulsive start rings the injected gas acoustically)"),
     },
     doc="an inflow buffer: particles moved rigidly at the prescribed speed; a new layer at the entry whenever the last "
         "one has advanced one spacing (global ids from a counter kept in checkpoints); ordinary fluid past the exit",
@@ -84,6 +87,8 @@ OUTFLOW_BLOCK = Section(
         "pressure": Key("expr", default=0.0, nullable=True, unit="Pa",
                         doc="density.method continuity: the zone particles' density is held at the EOS density of "
                             "this gauge pressure (a pressure reservoir); null: not held; unused with summation"),
+        "ramp_time": Key("float", default=0.0, min=0, unit="s",
+                         doc="the speed rises smoothly from 0 at time.start over this time (as for inflow)"),
     },
     doc="an outlet zone: fluid particles of the selected phases entering it move with the prescribed velocity "
         "and are removed (mass accounted in mass_out) at its exit face",

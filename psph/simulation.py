@@ -136,6 +136,7 @@ class Simulation:
     def advance(self, t_end: float) -> float:
         """One time step (not past t_end), then outflow, migration, checks."""
         t0 = time.perf_counter()
+        t_start = self.t
         if self.open_bc is not None:
             self.open_bc.before_step(self.P)
         dt = self.integrator.step(self.P, self.t, t_end)
@@ -144,7 +145,7 @@ class Simulation:
         self.dt = dt
         removed = (0.0, 0)
         if self.open_bc is not None:
-            res = self.open_bc.after_step(self.P, dt, self.decomp, self.comm.rank)
+            res = self.open_bc.after_step(self.P, t_start, dt, self.decomp, self.comm.rank)
             removed = (res.mass_removed, res.removed)
         self._remove_outflow(removed)
         tm = time.perf_counter()

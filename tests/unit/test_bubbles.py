@@ -1,0 +1,218 @@
+"""Bubble diagnostics (psph/diagnostics/bubbles.py) on synthetic particle sets:
+components, volumes, perimeters and surface areas against the geometry, and
+detachment events and the bubbling frequency on a synthetic sequence."""
+from __future__ import annotations
+
+import copy
+import csv
+import math
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from psph.config import ConfigError, validate
+from psph.diagnostics.bubbles import (DetachmentTracker, connected_components, equivalent_diameter, measure,
+                                      references)
+from psph.geometry import Box, lattice
+
+DX = 1.0e-4
+H = 1.3 * DX
+
+
+def disc(center, radius, dx=DX, dim=2):
+    lo = np.asarray(center) - radius - dx
+    hi = np.asarray(center) + radius + dx
+    # the lattice of the whole picture, so that discs share one lattice
+    pts = lattice(np.zeros(dim), np.full(dim, 0.02), dx)
+    pts = pts[np.all((pts >= lo) & (pts <= hi), axis=1)]
+    return pts[((pts - np.asarray(center)) ** 2).sum(axis=1) <= radius ** 2]
+
+
+def components(x, gid=None, orifice=None, min_particles=1):
+    vol = np.full(x.shape[0], DX ** x.shape[1])
+    labels = connected_components(x, 1.5 * DX)
+    att = orifice.contains(x) if orifice is not None else None
+    gid = np.arange(x.shape[0]) if gid is None else gid
+    return labels, measure(x, vol, np.zeros_like(x), gid, labels, DX, H, vertical=-1, attached_mask=att,
+                           min_particles=min_particles)
+
+
+def test_two_separated_discs_are_two_components_with_their_areas():
+    r1, r2 = 2.0e-3, 1.2e-3
+    a, b = disc([0.004, 0.004], r1), disc([0.009, 0.006], r2)
+    x = np.concatenate([a, b])
+    labels, comps = components(x)
+    assert labels.max() + 1 == 2
+    assert np.array_equal(np.unique(labels[: len(a)]), [0]) and np.array_equal(np.unique(labels[len(a):]), [1])
+    comps.sort(key=lambda c: -c.volume)
+    for c, r, pts in zip(comps, (r1, r2), (a, b)):
+        assert c.n == len(pts)
+        assert math.isclose(c.volume, len(pts) * DX ** 2, rel_tol=1e-12)
+        assert math.isclose(c.volume, math.pi * r * r, rel_tol=0.03)  # lattice disc against the circle
+        assert math.isclose(c.d_eq, 2 * r, rel_tol=0.015)
+        # perimeter of the circle of the same area (the lattice's own boundary is that circle's, to O(dx))
+        assert math.isclose(c.area, 2 * math.sqrt(math.pi * c.volume), rel_tol=0.03)
+        assert np.allclose(c.centroid, pts.mean(axis=0), atol=1e-12)
+
+
+def test_linking_length():
+    line = np.zeros((20, 2))
+    line[:, 0] = np.arange(20) * 1.4 * DX
+    assert connected_components(line, 1.5 * DX).max() == 0
+    line[10:, 0] += 0.2 * DX  # one gap of 1.6 dx
+    lab = connected_components(line, 1.5 * DX)
+    assert lab.max() == 1 and np.all(lab[:10] == 0) and np.all(lab[10:] == 1)
+    assert connected_components(np.zeros((0, 2)), DX).size == 0
+
+
+def test_sphere_volume_and_surface_area_in_3d():
+    dx = 2.0e-4
+    pts = lattice(np.zeros(3), np.full(3, 0.006), dx)
+    R = 2.0e-3
+    x = pts[((pts - 0.003) ** 2).sum(axis=1) <= R * R]
+    labels = connected_components(x, 1.5 * dx)
+    (c,) = measure(x, np.full(len(x), dx ** 3), None, np.arange(len(x)), labels, dx, 1.3 * dx)
+    assert math.isclose(c.volume, 4 / 3 * math.pi * R ** 3, rel_tol=0.03)
+    assert math.isclose(c.d_eq, 2 * R, rel_tol=0.01)
+    assert math.isclose(c.area, math.pi ** (1 / 3) * (6 * c.volume) ** (2 / 3), rel_tol=0.04)
+
+
+def test_min_particles_drops_small_components():
+    x = np.concatenate([disc([0.004, 0.004], 1e-3), np.array([[0.015, 0.015], [0.01, 0.0155]])])
+    _, comps = components(x, min_particles=3)
+    assert len(comps) == 1
+
+
+def test_detachment_events_and_frequency_on_a_synthetic_sequence():
+    """A bubble grows at the orifice, pinches off (its upper part rises, the lower part
+    stays), the next one grows from the remainder and pinches off too: two events, the
+    detached volumes, and the period between them.  Particles keep their ids as they move."""
+    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
+    next_id = [0]
+
+    def new_ids(n):
+        out = np.arange(next_id[0], next_id[0] + n)
+        next_id[0] += n
+        return out
+
+    def grow(x, gid, center, radius):
+        """The bubble (x, gid) grown into a disc: old particles kept, new ones added."""
+        d = disc(center, radius)
+        key = {tuple(np.floor(p / DX).astype(int)) for p in x}
+        add = np.array([p for p in d if tuple(np.floor(p / DX).astype(int)) not in key]).reshape(-1, 2)
+        return np.concatenate([x, add]), np.concatenate([gid, new_ids(len(add))])
+
+    def pinch(x, gid, cut, lift):
+        """Split at height `cut`: the upper part rises by `lift`, the lower stays."""
+        up = x[:, 1] >= cut
+        low = x[:, 1] < cut - 1.5 * DX
+        return (x[up] + [0.0, lift], gid[up]), (x[low], gid[low])
+
+    tracker = DetachmentTracker()
+    events = []
+
+    def sample(t, *bubbles):
+        x = np.concatenate([b[0] for b in bubbles])
+        gid = np.concatenate([b[1] for b in bubbles])
+        _, comps = components(x, gid=gid, orifice=orifice)
+        assert sum(c.attached for c in comps) == 1  # the part at the orifice is attached in every frame
+        events.extend(tracker.update(t, comps))
+
+    a = (disc((0.010, 0.0010), 1.0e-3), None)
+    a = (a[0], new_ids(len(a[0])))
+    sample(0.001, a)
+    a = grow(*a, (0.010, 0.0018), 1.8e-3)
+    sample(0.002, a)
+    d1, a = pinch(*a, 0.0006, 5e-4)
+    sample(0.003, d1, a)
+    d1 = (d1[0] + [0.0, 2e-3], d1[1])
+    a = grow(*a, (0.010, 0.0012), 1.2e-3)
+    sample(0.004, d1, a)
+    d2, a = pinch(*a, 0.0006, 5e-4)
+    d1 = (d1[0] + [0.0, 2e-3], d1[1])
+    sample(0.005, d1, d2, a)
+    sample(0.006, (d1[0] + [0.0, 1e-3], d1[1]), (d2[0] + [0.0, 1e-3], d2[1]), a)
+
+    assert [e.t for e in events] == [0.003, 0.005]
+    first, second = events
+    assert first.n == len(d1[0]) and math.isclose(first.volume, len(d1[0]) * DX ** 2)
+    assert second.n == len(d2[0]) and math.isclose(second.volume, len(d2[0]) * DX ** 2)
+    assert math.isclose(first.d_eq, equivalent_diameter(first.volume, 2))
+    assert first.t_prev == 0.002 and math.isnan(first.period)
+    assert math.isclose(second.period, 0.002)
+    assert math.isclose(tracker.frequency(), 1 / 0.002)
+    assert math.isclose(first.centroid[1], d1[0][:, 1].mean() - 4e-3, rel_tol=1e-9)
+    # the tracker state survives a checkpoint (JSON round trip)
+    import json
+
+    again = DetachmentTracker()
+    again.load_state(json.loads(json.dumps(tracker.state_dict())))
+    assert [e.t for e in again.events] == [0.003, 0.005]
+    assert np.array_equal(again.prev_attached, tracker.prev_attached)
+
+
+def test_references():
+    ref = references(3, 1.667e-6, 2e-3, 0.072, 999.0, 9.81)
+    assert math.isclose(ref["Davidson-Schueler volume"], 40.8e-9, rel_tol=0.01)  # VALIDATION.md: 40.8 mm^3
+    assert math.isclose(ref["Tate volume"], 46.1e-9, rel_tol=0.02)
+    assert math.isclose(references(2, None, None, 0.072, 999.0, 9.81)["2D quasi-static area"], 14.7e-6,
+                        rel_tol=0.01)
+
+
+# ----------------------------------------------------------------------------- the run-time monitor
+def blob_scene(tmp_path) -> dict:
+    return {
+        "name": "blob", "dim": 2,
+        "domain": {"lo": [0.0, 0.0], "hi": [0.004, 0.004], "periodic": [True, True]},
+        "resolution": {"dx": 1.0e-4},
+        "phases": {"water": {"rho0": 1000.0, "mu": 1e-3}, "air": {"rho0": 1.0, "mu": 1.8e-5}},
+        "eos": {"sound_speed": 2.0, "background_pressure": 100.0},
+        "interface": {"model": "csf", "sigma": 0.072, "liquid": "water"},
+        "fluid": [{"shape": {"difference": [{"all": True}, {"circle": {"center": [0.002, 0.002], "radius": 8e-4}},
+                                            {"circle": {"center": [0.0007, 0.0007], "radius": 4e-4}}]},
+                   "phase": "water"},
+                  {"shape": {"all": True}, "phase": "air"}],
+        "diagnostics": {"bubbles": {"enabled": True, "orifice": {"box": {"lo": [0.0017, 0.0017],
+                                                                          "hi": [0.0023, 0.0023]}},
+                                    "every": 1e-9}},  # below dt: every step
+        "time": {"end": 1.0},
+        "output": {"dir": str(tmp_path / "out")},
+    }
+
+
+def test_monitor_writes_csv_and_plots(tmp_path):
+    from psph.parallel.comm import Comm
+    from psph.run import Runner
+
+    cfg = validate(blob_scene(tmp_path))
+    assert cfg["diagnostics"]["bubbles"]["phase"] == "air"  # the phase that is not interface.liquid
+    r = Runner(cfg, Comm(MPI.COMM_SELF), max_steps=3)
+    assert r.run() == 0
+    out = tmp_path / "out"
+    rows = list(csv.DictReader(open(out / "bubbles.csv")))
+    assert len(rows) == 4  # t = 0 and after each of the 3 steps
+    first = rows[0]
+    assert int(first["n_components"]) == 2 and int(first["attached"]) == 1
+    pts = lattice(np.zeros(2), np.full(2, 0.004), 1e-4)
+    n_disc = int((((pts - 0.002) ** 2).sum(axis=1) <= 8e-4 ** 2).sum())
+    assert int(first["attached_n"]) == n_disc
+    assert math.isclose(float(first["attached_volume"]), n_disc * 1e-8, rel_tol=1e-9)  # m / rho0 at t = 0
+    assert math.isclose(float(first["attached_volume"]), math.pi * 8e-4 ** 2, rel_tol=0.05)
+    comps = list(csv.DictReader(open(out / "bubble_components.csv")))
+    assert len(comps) == 8 and {c["attached"] for c in comps} == {"0", "1"}
+    assert (out / "bubbles.png").exists()
+    assert not (out / "detachments.csv").exists()  # nothing detached
+
+
+def test_bubbles_config_errors(tmp_path):
+    raw = blob_scene(tmp_path)
+    raw["diagnostics"]["bubbles"]["phase"] = "steam"
+    with pytest.raises(ConfigError) as e:
+        validate(copy.deepcopy(raw))
+    assert e.value.key == "diagnostics.bubbles.phase"
+    raw["diagnostics"]["bubbles"]["phase"] = None
+    raw["diagnostics"]["bubbles"]["region"] = {"box": {"lo": [0, 0]}}
+    with pytest.raises(ConfigError) as e:
+        validate(raw)
+    assert e.value.key.startswith("diagnostics.bubbles.region")
