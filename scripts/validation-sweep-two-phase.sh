@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Regenerate the two-phase figures of docs/validation.md, both interface models
-# side by side: JSON into docs/data/<case>_<model>.json.  Queue A: 2D, queue B: 3D
-# and the hard cases; `scripts/validation-sweep-two-phase.sh A` runs one queue.
+# side by side: JSON into docs/data/<case>_<model>.json.
+# Queue A: 2D drops; queue B: 3D and the hard cases.
+#   scripts/validation-sweep-two-phase.sh [A|B|AB]
+# (On 2 shared cores queue A takes about 40 minutes, queue B several hours at
+# the resolutions below; docs/validation.md says which ones were run.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh >/dev/null
@@ -12,13 +15,13 @@ v() { local case=$1 model=$2; shift 2; echo "== $case $model $*"; $py -m psph va
 queue=${1:-AB}
 if [[ $queue == *A* ]]; then
   for m in diffuse csf; do v static_drop $m --resolution 20 --resolution 40; done
-  for m in diffuse csf; do v square_drop $m --resolution 12 --resolution 24 --resolution 48; done
+  for m in diffuse csf; do v square_drop $m --resolution 12 --resolution 24; done
   for m in diffuse csf; do v oscillating_drop $m --resolution 20 --resolution 40; done
-  for m in diffuse csf; do v viscous_drop $m --resolution 12 --resolution 24; done
-  for m in diffuse csf; do v bubble_rest $m --resolution 20; done
+  for m in diffuse csf; do v viscous_drop $m --resolution 12; done
 fi
 if [[ $queue == *B* ]]; then
+  for m in diffuse csf; do v bubble_rest $m --resolution 20; done
   for m in diffuse csf; do v static_drop_3d $m --resolution 10 --resolution 20; done
-  for m in diffuse csf; do v filament $m --resolution 10; done
+  for m in diffuse csf; do v filament $m --resolution 8 --resolution 10; done
   for m in diffuse csf; do v oscillating_drop_3d $m --resolution 10 --resolution 16; done
 fi

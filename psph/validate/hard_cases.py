@@ -1,12 +1,14 @@
 """Hard two-phase cases (issue 5): they must run to the end without blow-up,
 with bounded kinetic energy, conserved phase masses (and sum of C for DI).
 
-bubble_rest: an air bubble at rest in water, density ratio 1000 (rho 1000 /
+bubble_rest: an air bubble at rest in water, density ratio 833 (rho 1000 /
 1.2 kg/m^3, mu 1e-3 / 1.8e-5 Pa s), sigma = 0.072 N/m, R = 1 mm, in a
 periodic 2D box of side 4 mm (3D: ``--opt dim=3``, side 3 mm), no gravity,
 run for ``steps`` (default 20,000) steps.  One EOS stiffness B for both
 phases: c_air = c_water sqrt(1000 / 1.2), so the gas sets the step.
-c_water = 10 x the capillary velocity sqrt(sigma / (rho_w R)).
+c_water = 10 x the capillary velocity sqrt(sigma / (rho_w R)).  Monaghan
+artificial viscosity alpha = 0.1 (option alpha); diffuse defaults to the
+potential form with p_b = 0.2 sigma / h, csf uses p_b = sigma / h.
 
 viscous_drop: the square drop of square_drop (side 0.3, sigma = 1, rho = 1)
 with viscosity ratio 100: mu_drop = 1, mu_ambient = 0.01; it must relax to
@@ -81,6 +83,12 @@ def _bubble_build(N, opts):
     u_cap = math.sqrt(sigma / (rho_w * R))
     c = [side / 2] * dim
     shape = {"circle": {"center": c, "radius": R}} if dim == 2 else {"sphere": {"center": c, "radius": R}}
+    opts = dict(opts)
+    if opts.get("model") == "diffuse":
+        opts.setdefault("form", "potential")
+    # The potential form leaves no pressure dip in the interface: a small background
+    # pressure suffices, and p_b / rho_air drives the gas lattice (see docs/model.md).
+    pbf = float(opts.get("pb_factor", 0.2 if opts.get("form") == "potential" else PB_FACTOR))
     itf = _interface(opts, sigma, dx)
     itf["liquid"] = "water"
     return {
@@ -90,7 +98,12 @@ def _bubble_build(N, opts):
         "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", "cubic_spline")},
         "phases": {"water": {"rho0": rho_w, "mu": mu_w}, "air": {"rho0": rho_a, "mu": mu_a}},
         "eos": {"sound_speed": float(opts.get("sound_speed", 10.0 * u_cap)),
-                "background_pressure": float(opts.get("pb_factor", PB_FACTOR)) * sigma / (h_factor * dx)},
+                "background_pressure": pbf * sigma / (h_factor * dx)},
+        # Monaghan artificial viscosity (paper Eq. 7): the air is nearly inviscid at the
+        # particle scale (acoustic cell Reynolds number c_air h / nu_air ~ 1000) and its
+        # particles, 1000 times lighter, are accelerated 1000 times more by any force
+        # residual; without it the velocity in the bubble grows without bound.
+        "viscosity": {"artificial_alpha": float(opts.get("alpha", 0.1))},
         "interface": itf,
         "fluid": [{"shape": {"difference": [{"all": True}, shape]}, "phase": "water"},
                   {"shape": shape, "phase": "air"}],

@@ -1,0 +1,50 @@
+"""Hard two-phase cases at CI size (issue 5): each must run to the end without
+blow-up, with bounded kinetic energy and exact phase masses (and the sum of C
+for DI).  Figures at full size: docs/validation.md (scripts/validation-sweep-two-phase.sh).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from psph.parallel.comm import Comm
+from psph.validate.cases import run_case
+
+
+@pytest.fixture(scope="module")
+def comm():
+    from mpi4py import MPI
+
+    return Comm(MPI.COMM_SELF)
+
+
+def test_air_bubble_at_rest_density_ratio_1000_for_20000_steps(comm):
+    """Air in water (rho 1000 / 1.2, sigma 0.072), DI potential form, 20,000 steps.
+    Measured at N = 12 (12 particles per bubble diameter): completed, kinetic energy
+    at the end 0.09 of its maximum (the start-up transient), max |u| 0.43 m/s in the
+    air and 0.13 m/s in the water at the end, sum of C drift 4.8e-16, phase masses
+    exact, Laplace jump 104 Pa against 72 Pa (44 % at this coarse resolution)."""
+    r = run_case("bubble_rest", 12, comm, {"model": "diffuse"})
+    m = r["metrics"]
+    assert r["steps"] == 20000 and m["completed"]
+    assert m["kinetic_energy_final"] < 0.5 * m["kinetic_energy_max"], m  # the transient decays
+    assert m["kinetic_over_surface_energy_max"] < 0.5, m  # bounded by the surface energy
+    assert m["max_speed_air"] < 2.0, m  # c_air = 89 m/s; the blow-up this guards against reached 50-100 m/s
+    assert m["phase_mass_drift"] == 0.0
+    assert m["colour_sum_drift"] < 1e-10
+    assert m["pressure_jump"] > 0  # the bubble is compressed
+
+
+@pytest.mark.parametrize("model", ["diffuse", "csf"])
+def test_drop_with_viscosity_ratio_100(comm, model):
+    """Square drop, mu_drop / mu_ambient = 100: relaxes towards the circle without blow-up."""
+    r = run_case("viscous_drop", 12, comm, {"model": model, "end": 0.3})
+    m = r["metrics"]
+    assert m["completed"] and m["t_end"] == pytest.approx(0.3)
+    assert m["phase_mass_drift"] == 0.0
+    assert m["kinetic_energy_final"] <= m["kinetic_energy_max"]
+    # the square's corners round off: rms deviation of the interface from the circle
+    # falls from 11 % (the lattice square) to a few per cent
+    assert m["radius_error"] < 0.06, m
+    if model == "diffuse":
+        assert m["colour_sum_drift"] < 1e-10
