@@ -67,6 +67,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import log
 from .expressions import evaluate
 from .geometry import Box, Cylinder, build_shape
 from .state import FieldSpec
@@ -257,6 +258,7 @@ class OpenBoundaries:
         self.n_created = 0
         self._idx = None
         self._x0 = None
+        self._warned_intruders = False
 
     # ------------------------------------------------------------------ state
     def state_dict(self) -> dict:
@@ -345,7 +347,15 @@ class OpenBoundaries:
             for o in self.outlets:
                 cand = np.flatnonzero((zone == 0) & (kind == 0))
                 if cand.size:
-                    cand = cand[np.isin(phase[cand], o.phases) & o.shape.contains(x[cand])]
+                    inside = o.shape.contains(x[cand])
+                    allowed = np.isin(phase[cand], o.phases)
+                    if not self._warned_intruders and np.any(inside & ~allowed):
+                        self._warned_intruders = True
+                        log.get("psph.open_boundaries").warning(
+                            f"outlet {o.index}: {int(np.count_nonzero(inside & ~allowed))} particle(s) of a phase "
+                            f"that may not leave through it entered the zone (e.g. the liquid reached a gas "
+                            f"outlet: make the headspace taller); this is reported once")
+                    cand = cand[allowed & inside]
                     zone[cand] = o.code
                     P.real("v")[cand] = self.ramp(o, t1) * o.velocity
                     if o.rho is not None:

@@ -194,3 +194,25 @@ def test_restart_continues_the_id_counter(tmp_path):
     rows = list(__import__("csv").DictReader(open(cut / "diagnostics.csv")))
     gids = [int(r["next_gid"]) for r in rows]
     assert gids == sorted(gids) and gids[-1] == int(b["gid"].max()) + 1
+
+
+def test_restart_on_two_ranks_continues_the_same_ids(tmp_path):
+    """Written on 1 rank, continued on 2: the same particles (ids, positions to round-off)."""
+    cfg = tmp_path / "inflow.yaml"
+    raw = scene()
+    raw["parallel"] = {"axis": 0}  # slabs across the buffer: new layers are split between the ranks
+    cfg.write_text(yaml.safe_dump(raw))
+    n = 60
+    ref, cut = tmp_path / "ref", tmp_path / "cut"
+    psph(cfg, "--out", str(ref), "--max-steps", str(2 * n))
+    psph(cfg, "--out", str(cut), "--max-steps", str(n))
+    r = subprocess.run(["mpirun", "-n", "2", sys.executable, "-m", "psph", str(cfg), "--out", str(cut),
+                        "--max-steps", str(2 * n), "--restart", "latest"], capture_output=True, text=True, env=ENV,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    a, _ = final(ref)
+    b, attrs = final(cut)
+    assert attrs["ranks"] == 2 and attrs["step"] == 2 * n
+    assert np.array_equal(a["gid"], b["gid"])
+    assert np.abs(a["x"] - b["x"]).max() < 1e-12
+    assert np.array_equal(a["zone"], b["zone"])
