@@ -211,6 +211,15 @@ def _jump(x, p, drop, dx, dim=2):
     return float(p[inside].mean() - p[outside].mean()), Re
 
 
+def _model_interior(sim, drop):
+    if sim.model.interface != "diffuse":
+        return drop
+    P = sim.P
+    fl = P.real("kind") == 0
+    (C,) = _gather(sim, P.real("C")[fl])
+    return C > 0.0  # (drop = the phase of interface.liquid, whose colour is +1)
+
+
 def _interface_radii(x, drop, dx):
     """Distances from the drop's centroid of the interface points: the midpoints of all
     drop-ambient pairs closer than 1.5 dx.  On the initial lattice their rms deviation
@@ -259,7 +268,9 @@ def _measure(sim, history, opts, R_nominal):
     late = t >= 0.5 * t[-1]
     jumps = np.array([h[4] for h in history])
     jump_mean = float(jumps[late].mean())  # the acoustic ringing of WCSPH averaged out
-    r_if = _interface_radii(x, drop, sim.model.dx)
+    # The interface of the model itself: the phase for csf, the sign of C for diffuse
+    # (the Cahn-Hilliard transport may move C relative to the particles' phases).
+    r_if = _interface_radii(x, _model_interior(sim, drop), sim.model.dx)
     # Spurious currents near the interface only (|r - R_e| < 2 h): the bulk far from the
     # drop also moves while the initial square lattice relaxes (pairs of lattice defects).
     rr = np.sqrt(((x - x[drop].mean(axis=0)) ** 2).sum(axis=1))
