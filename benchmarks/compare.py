@@ -365,7 +365,12 @@ def write_doc(results, path):
     L.append("    bash benchmarks/pysph_env.sh          # once: PySPH in benchmarks/.pysph-venv (about 3.5 min)")
     for title, res in results:
         L.append("    scripts/in-env python benchmarks/compare.py " + " ".join(res["argv"]))
-    L.append("\nOr one run at a time (what compare.py runs; psph from the same revision):\n")
+    srcs = sorted({os.path.relpath(os.path.dirname(os.path.dirname(r["psph_imported_from"])), ROOT)
+                   for _, r in results if r.get("psph_imported_from")})
+    L.append("\nOr one run at a time (what compare.py runs, in the repository root with psph's environment, "
+             "scripts/in-env; to run the same psph revision as compare.py, prefix the psph commands with "
+             + " or ".join(f"`PYTHONPATH={d}`" for d in srcs) + " after `git archive` has filled it, "
+             "or let compare.py export it):\n")
     cmds = []
     for _, res in results:
         for c in res["cases"]:
