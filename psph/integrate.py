@@ -108,7 +108,8 @@ class MidpointIntegrator:
         # --- particle shifting hook (psph/physics/shifting.py; only if shifting.enabled):
         # computed from the corrector state just evaluated (x*, v*, rho*, ghosts
         # current, same neighbour list: no extra halo refresh), applied after the update.
-        shift = shifting.compute(model, solver.offsets, solver.nbr, P, dt, vmax) if model.shifting else None
+        shift = shifting.compute(model, solver.offsets, solver.nbr, P, dt, vmax,
+                                 *solver.pair_values()) if model.shifting else None
 
         # Re-fetch the views: a neighbour-list rebuild in refresh_positions may
         # have grown (reallocated) the particle arrays.

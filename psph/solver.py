@@ -111,6 +111,11 @@ class Solver:
             self.halo.refresh(P, self.refresh_state)
         self.timers.add("halo", time.perf_counter() - t0)
 
+    def pair_values(self):
+        """(W, W'/r) per pair of the last evaluation (views of the reused buffers)."""
+        npair = self.nbr.shape[0]
+        return self._wbuf[:npair], self._fbuf[:npair]
+
     # ------------------------------------------------------------------ RHS
     def evaluate(self, P: Particles, a: np.ndarray, drho: np.ndarray | None, dC: np.ndarray | None = None) -> float:
         """Accelerations (and d rho/dt, and dC/dt for the diffuse interface) of the

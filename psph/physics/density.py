@@ -61,6 +61,12 @@ def diffusion(n_query, offsets, nbr, f, x, kind, phase, rho, vol, rho0, g, B, ga
     across an interface).
     """
     inv_g = 1.0 / gamma
+    # Without a body force rho^H = 0 exactly: skip its fractional power per pair
+    # (profiled by the PySPH comparison: 17.3 -> 3.0 ms per call, Taylor-Green N = 100).
+    gravity = False
+    for d in range(dim):
+        if g[d] != 0.0:
+            gravity = True
     for i in range(n_query):
         if kind[i] != 0:
             continue
@@ -71,10 +77,12 @@ def diffusion(n_query, offsets, nbr, f, x, kind, phase, rho, vol, rho0, g, B, ga
             fk = f[k]
             if fk == 0.0 or kind[j] != 0 or phase[j] != phase[i]:
                 continue
-            gz = 0.0
-            for d in range(dim):
-                gz += g[d] * (x[j, d] - x[i, d])
-            arg = 1.0 + r0 * gz / B
-            rh = r0 * (arg ** inv_g - 1.0) if arg > 0.0 else -r0
+            rh = 0.0
+            if gravity:
+                gz = 0.0
+                for d in range(dim):
+                    gz += g[d] * (x[j, d] - x[i, d])
+                arg = 1.0 + r0 * gz / B
+                rh = r0 * (arg ** inv_g - 1.0) if arg > 0.0 else -r0
             acc += vol[j] * (rho[j] - rho[i] - rh) * fk
         drho_out[i] += -2.0 * delta_h_c * acc

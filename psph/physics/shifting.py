@@ -69,7 +69,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..kernels.smoothing import dwdr, w as kernel_w
+from ..kernels.smoothing import w as kernel_w
 
 # Anti-clumping term of Eq. (2) (Monaghan 2000; Lind et al. 2012).
 R_TENSILE = 0.2
@@ -77,13 +77,15 @@ N_TENSILE = 4
 
 
 @njit(cache=True, fastmath=False)
-def shift(n_query, offsets, nbr, kid, h, dim, x, vv, rho, vol, m, kind, phase, rho0, w0, w_dx, R, nexp, D,
+def shift(n_query, offsets, nbr, wv, fv, h, dim, x, vv, rho, vol, m, kind, phase, rho0, w0, w_dx, R, nexp, D,
           max_shift, surface_threshold, carry_rho, dr_out, dv_out, drho_out):
     """delta r (Eqs. 1-3), (delta r . grad) v and (delta r . grad) rho (Eq. 4).
 
     For fluid particles i in [0, n_query); walls get zeros.  Neighbours j may
-    be real, periodic images, MPI ghosts or walls.  Returns the number of
-    particles whose shift was capped.
+    be real, periodic images, MPI ghosts or walls.  wv, fv: the solver's pair
+    kernel values W and W'/r of the corrector state (reused, not recomputed:
+    the PySPH comparison's profile, 30.5 -> 16.1 ms per call at Taylor-Green
+    N = 100).  Returns the number of particles whose shift was capped.
     """
     ncap = 0
     support = 2.0 * h
@@ -116,9 +118,8 @@ def shift(n_query, offsets, nbr, kid, h, dim, x, vv, rho, vol, m, kind, phase, r
                 r2 += xij[d] * xij[d]
             if r2 == 0.0 or r2 >= support * support:
                 continue
-            r = math.sqrt(r2)
-            wk = kernel_w(kid, r, h, dim)
-            fk = dwdr(kid, r, h, dim) / r  # grad_i W_ij = fk (x_i - x_j)
+            wk = wv[k]
+            fk = fv[k]  # grad_i W_ij = fk (x_i - x_j)
             # concentration weight: fluid m/rho, walls their rest volume m/rho0
             cj = vol[j] if kind[j] == 0 else m[j] / rho0[phase[j]]
             s += cj * wk
@@ -186,7 +187,7 @@ class Shift:
         self.dr, self.dv, self.drho, self.n_capped, self.carry_rho = dr, dv, drho, n_capped, carry_rho
 
 
-def compute(model, offsets, nbr, P, dt: float, vmax: float) -> Shift:
+def compute(model, offsets, nbr, P, dt: float, vmax: float, wv, fv) -> Shift:
     """Shift of the real particles from the current (corrector) state of P.
 
     `offsets`, `nbr`: the step's neighbour list (psph.solver.Solver); the
@@ -203,7 +204,7 @@ def compute(model, offsets, nbr, P, dt: float, vmax: float) -> Shift:
     dr = np.zeros((n, model.dim))
     dv = np.zeros((n, model.dim))
     drho = np.zeros(n)
-    ncap = shift(n, offsets, nbr, model.kid, model.h, model.dim, A["x"], A["vv"], A["rho"], A["vol"], A["m"],
+    ncap = shift(n, offsets, nbr, wv, fv, model.h, model.dim, A["x"], A["vv"], A["rho"], A["vol"], A["m"],
                  A["kind"], A["phase"], model.rho0, w0, w_dx, R_TENSILE, N_TENSILE, D, model.shift_max,
                  model.shift_surface_threshold, carry, dr, dv, drho)
     return Shift(dr, dv, drho, int(ncap), carry)

@@ -35,7 +35,7 @@ def _shift_now(sim: Simulation, dt: float = 1e-3, vmax: float = 1.0):
     a = np.zeros((P.n_real, m.dim))
     drho = np.zeros(P.n_real) if m.density_method == "continuity" else None
     solver.evaluate(P, a, drho)
-    s = shifting.compute(m, solver.offsets, solver.nbr, P, dt, vmax)
+    s = shifting.compute(m, solver.offsets, solver.nbr, P, dt, vmax, *solver.pair_values())
     P.clear_ghosts()
     U = m.shift_velocity if m.shift_velocity is not None else vmax
     D = m.shift_coefficient * m.h * U * dt  # delta r = -D grad C
