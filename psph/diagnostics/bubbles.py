@@ -29,8 +29,9 @@ and outlet zone particles excluded) to rank 0 through the Comm wrapper (the
 gas of the bubbles is a small subset of a run; never the whole state), writes
 ``bubbles.csv`` (one row per sample), ``bubble_components.csv`` (one row per
 component and sample) and ``detachments.csv`` (one row per event), and plots
-``bubbles.png`` and a picture of the gas at each detachment
-(``bubble_detach_NNN.png``) when matplotlib is available.
+``bubbles.png``, a picture of the gas at each detachment
+(``bubble_detach_NNN.png``) and at the last sample (``bubble_last.png``)
+when matplotlib is available.
 """
 from __future__ import annotations
 
@@ -334,8 +335,8 @@ class BubbleMonitor:
             if restart_state is None:
                 for p in self.paths.values():
                     p.unlink(missing_ok=True)
-                for p in self.out.glob("bubble_detach_*.png"):
-                    p.unlink()
+                for p in list(self.out.glob("bubble_detach_*.png")) + [self.out / "bubble_last.png"]:
+                    p.unlink(missing_ok=True)
             else:
                 # rows written after the checkpoint would be written again: drop them
                 for p in self.paths.values():
@@ -388,6 +389,7 @@ class BubbleMonitor:
         comps = measure(x, vol, v, gid, labels, self.dx, self.h, self.vertical, att, self.min_particles)
         events = self.tracker.update(sim.t, comps)
         self._write(sim, comps, events)
+        self._last = (x, labels, comps, sim.t)
         for ev in events:
             self.log.info(f"bubble {ev.index} detached at t = {ev.t:.6g} s (between samples at {ev.t_prev:.6g} "
                           f"and {ev.t:.6g} s): volume {ev.volume:.4g} m^{self.dim}, d_eq {ev.d_eq * 1e3:.4g} mm"
@@ -449,6 +451,9 @@ class BubbleMonitor:
             self.log.info(ln)
         if self.plot:
             self.plot_series()
+            if getattr(self, "_last", None) is not None:
+                x, labels, comps, t = self._last
+                self._picture(x, labels, comps, t, "bubble_last.png")
 
     # ------------------------------------------------------------------ plots
     def plot_series(self) -> Path | None:

@@ -201,7 +201,7 @@ def test_monitor_writes_csv_and_plots(tmp_path):
     assert math.isclose(float(first["attached_volume"]), math.pi * 8e-4 ** 2, rel_tol=0.05)
     comps = list(csv.DictReader(open(out / "bubble_components.csv")))
     assert len(comps) == 8 and {c["attached"] for c in comps} == {"0", "1"}
-    assert (out / "bubbles.png").exists()
+    assert (out / "bubbles.png").exists() and (out / "bubble_last.png").exists()
     assert not (out / "detachments.csv").exists()  # nothing detached
 
 
