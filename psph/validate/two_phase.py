@@ -189,7 +189,10 @@ def _observe(sim, history, opts):
     mom = np.linalg.norm((m[:, None] * v).sum(axis=0))
     mom_rel = float(mom / (m.sum() * umax)) if umax > 0 else 0.0
     jump = _jump(x, p, drop, sim.model.dx, sim.model.dim)[0]
-    xd = x[drop] - x[drop].mean(axis=0)
+    # Shape moment on the model's own interface (diffuse: C > 0, which the transport may
+    # move relative to the phases; csf: the phase).
+    inner = _model_interior(sim, drop) if sim.model.interface == "diffuse" and drop.sum() <= (~drop).sum() else drop
+    xd = x[inner] - x[inner].mean(axis=0)
     ixy = float((xd[:, 0] ** 2).mean() - (xd[:, 1] ** 2).mean())
     csum = _colour_sum(sim) if sim.model.interface == "diffuse" else 0.0
     history.append((sim.t, mu * umax / sim.model.sigma, mom_rel, float(mom), jump, ixy, csum))
@@ -313,6 +316,13 @@ def _measure_oscillation(sim, history, opts, period_ref):
     # The first crossing is the start (s(0) = 0 for a velocity-started drop): skip the
     # crossings before a quarter period.
     zc = zc[zc > 0.25 * period_ref]
+    # A signal that creeps along zero crosses it many times in a row: keep only crossings
+    # at least a quarter of the reference period after the previous one (noise filter).
+    kept = []
+    for z in zc:
+        if not kept or z - kept[-1] > 0.25 * period_ref:
+            kept.append(z)
+    zc = np.array(kept)
     if zc.size >= 3:
         period = float(2.0 * np.diff(zc).mean())
     elif zc.size == 2:
