@@ -206,41 +206,11 @@ def volume_stress(n_all, kind, vol, gC, kappa, dim, q_out):
 
 
 @njit(cache=True, fastmath=False)
-def potential_force(n_query, offsets, nbr, f, x, kind, C, phi, rho, vol, dim, a_out):
-    """Paper Eq. 18: a_i += -C_i grad phi_i / rho_i, difference gradient over fluid neighbours
-    (exactly 0 where phi is uniform, i.e. at the discrete Cahn-Hilliard equilibrium)."""
-    for i in range(n_query):
-        if kind[i] != 0:
-            continue
-        pi = phi[i]
-        g0 = 0.0
-        g1 = 0.0
-        g2 = 0.0
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbr[k]
-            fk = f[k]
-            if fk == 0.0 or kind[j] != 0:
-                continue
-            s = vol[j] * (phi[j] - pi) * fk
-            g0 += s * (x[i, 0] - x[j, 0])
-            if dim > 1:
-                g1 += s * (x[i, 1] - x[j, 1])
-            if dim > 2:
-                g2 += s * (x[i, 2] - x[j, 2])
-        c = -C[i] / rho[i]
-        a_out[i, 0] += c * g0
-        if dim > 1:
-            a_out[i, 1] += c * g1
-        if dim > 2:
-            a_out[i, 2] += c * g2
-
-
-@njit(cache=True, fastmath=False)
 def force_and_transport(n_query, offsets, nbr, f, x, kind, m, q, C, phi, rho, vol, kid, h, dim, form,
                         stress, M, a_out, dC_out):
     """The capillary force (stress: Eq. (4) with q = V^2 Pi from volume_stress; else the
     potential form -C grad phi / rho) added to a_out, and dC/dt of Eq. (3), in one pass
-    over the pairs (the same sums as stress_force / potential_force and transport).
+    over the pairs (the stress sum of csf.stress_force and the sum of transport).
     Returns the largest Gershgorin radius of the Laplacian."""
     eta2 = ETA2_FACTOR * h * h
     lam = 0.0

@@ -129,14 +129,24 @@ def test_wall_colour_wetting_condition():
 
 
 def test_potential_force_vanishes_for_uniform_phi():
+    """-C grad phi with uniform phi: no force, and no Cahn-Hilliard flux either."""
     x = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]])
     offsets = np.array([0, 2, 2, 2])
     nbr = np.array([1, 2])
     f = np.array([-3.0, -3.0])
     a = np.zeros((3, 2))
-    diffuse.potential_force(1, offsets, nbr, f, x, np.zeros(3, np.int8), np.array([0.5, 0.2, -0.3]),
-                            np.full(3, 2.7), np.ones(3), np.full(3, 0.01), 2, a)
-    assert np.all(a == 0.0)
+    dC = np.ones(3)
+    q = np.zeros((0, 3, 3))
+    diffuse.force_and_transport(1, offsets, nbr, f, x, np.zeros(3, np.int8), np.ones(3), q,
+                                np.array([0.5, 0.2, -0.3]), np.full(3, 2.7), np.ones(3), np.full(3, 0.01),
+                                0, 0.15, 2, 0, False, 1.0, a, dC)
+    assert np.all(a == 0.0) and dC[0] == 0.0
+    # and a gradient of phi does push: -C grad phi points down the gradient for C > 0
+    phi = np.array([0.0, 1.0, 0.0])
+    diffuse.force_and_transport(1, offsets, nbr, f, x, np.zeros(3, np.int8), np.ones(3), q,
+                                np.array([0.5, 0.2, -0.3]), phi, np.ones(3), np.full(3, 0.01),
+                                0, 0.15, 2, 0, False, 1.0, a, dC)
+    assert a[0, 0] < 0.0 and a[0, 1] == 0.0 and dC[0] > 0.0
 
 
 # ----------------------------------------------------------------------------- drop at CI size
