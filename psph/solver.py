@@ -261,7 +261,7 @@ class Solver:
 
     def _diffuse_force(self, P: Particles, f: np.ndarray, a: np.ndarray, dC: np.ndarray | None) -> float:
         """Stage 4b: capillary force of the diffuse interface and dC/dt; returns max |a|^2."""
-        from .physics import diffuse
+        from .physics import csf, diffuse
 
         m = self.model
         A = P.arrays
@@ -272,7 +272,7 @@ class Solver:
             if self._qbuf.shape[0] < P.n:
                 self._qbuf = np.empty((int(P.n * 1.2) + 16, 3, 3))
             q = self._qbuf[:P.n]
-            diffuse.volume_stress(P.n, A["kind"], A["vol"], A["gC"], m.kappa, m.dim, q)
+            csf.volume_stress(P.n, A["kind"], A["vol"], A["gC"], m.kappa, m.dim, q, False)  # Korteweg (Eq. 4)
         else:
             q = self._qbuf[:0]
         out = dC if dC is not None else np.empty(n_real)

@@ -101,8 +101,11 @@ def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
 
 
 @njit(cache=True, fastmath=False)
-def volume_stress(n_all, kind, vol, cn, sigma, dim, q_out):
-    """V_i^2 Pi_i (Eq. 2) for every particle i < n_all (real and ghost); 0 for walls and n = 0."""
+def volume_stress(n_all, kind, vol, cn, sigma, dim, q_out, per_length=True):
+    """V_i^2 Pi_i for every particle i < n_all (real and ghost); 0 for walls and n = 0.
+    per_length (CSF, Eq. 2): Pi = sigma / |n| (|n|^2 / d I - n n); otherwise
+    (diffuse interface, psph.physics.diffuse Eq. 4, n = grad C, sigma = kappa):
+    Pi = sigma (|n|^2 / d I - n n)."""
     for i in range(n_all):
         for a in range(3):
             for b in range(3):
@@ -114,7 +117,7 @@ def volume_stress(n_all, kind, vol, cn, sigma, dim, q_out):
             nn += cn[i, d] * cn[i, d]
         if nn == 0.0:
             continue
-        s = vol[i] * vol[i] * sigma / math.sqrt(nn)
+        s = vol[i] * vol[i] * (sigma / math.sqrt(nn) if per_length else sigma)
         iso = nn / dim
         for a in range(dim):
             for b in range(dim):

@@ -184,31 +184,10 @@ def transport(n_query, offsets, nbr, f, x, kind, phi, vol, kid, h, dim, form, M,
 
 
 @njit(cache=True, fastmath=False)
-def volume_stress(n_all, kind, vol, gC, kappa, dim, q_out):
-    """V_i^2 Pi_i of Eq. (4) for every particle i < n_all (real and ghost); 0 for walls."""
-    for i in range(n_all):
-        for a in range(3):
-            for b in range(3):
-                q_out[i, a, b] = 0.0
-        if kind[i] != 0:
-            continue
-        gg = 0.0
-        for d in range(dim):
-            gg += gC[i, d] * gC[i, d]
-        if gg == 0.0:
-            continue
-        s = vol[i] * vol[i] * kappa
-        iso = gg / dim
-        for a in range(dim):
-            for b in range(dim):
-                q_out[i, a, b] = -s * gC[i, a] * gC[i, b]
-            q_out[i, a, a] += s * iso
-
-
-@njit(cache=True, fastmath=False)
 def force_and_transport(n_query, offsets, nbr, f, x, kind, m, q, C, phi, rho, vol, kid, h, dim, form,
                         stress, M, a_out, dC_out):
-    """The capillary force (stress: Eq. (4) with q = V^2 Pi from volume_stress; else the
+    """The capillary force (stress: Eq. (4) with q = V^2 Pi from csf.volume_stress with
+    per_length=False; else the
     potential form -C grad phi / rho) added to a_out, and dC/dt of Eq. (3), in one pass
     over the pairs (the stress sum of csf.stress_force and the sum of transport).
     Returns the largest Gershgorin radius of the Laplacian."""
