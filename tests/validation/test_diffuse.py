@@ -158,7 +158,8 @@ def drop(comm):
 def test_static_drop_laplace_jump_diffuse(drop):
     m = drop["metrics"]
     assert drop["model"] == "wcsph+diffuse-stress"
-    # measured at N = 16, t = 0.5, eps = h = 1.5 dx: see the value printed on failure
+    # measured at N = 16, t = 0.5, eps = h = 1.5 dx: laplace_error 0.038, spurious_ca
+    # 8.1e-3, radius_error 0.045 (C = 0), |sum m v| 1.4e-16, sum C drift 1.9e-16
     assert m["laplace_error"] < 0.05, m
     assert m["pressure_jump"] > 0
     assert m["spurious_ca"] < 1e-2, m
