@@ -177,12 +177,6 @@ class Runner:
 
             self.bubbles = BubbleMonitor(cfg, self.sim, self.out,
                                          restart_state=self._restart_meta.get("bubbles") if self.restart else None)
-        self.bubbles = None  # bubble diagnostics (psph/diagnostics/bubbles.py), only when enabled
-        if cfg["diagnostics"]["bubbles"]["enabled"]:
-            from .diagnostics.bubbles import BubbleMonitor
-
-            self.bubbles = BubbleMonitor(cfg, self.sim, self.out,
-                                         restart_state=self._restart_meta.get("bubbles") if self.restart else None)
         self.last_ckpt_wall = time.perf_counter()
         m = self.sim.model
         self.log.info(f"psph {__version__}: {self.sim.n_global()} particles "
@@ -212,8 +206,6 @@ class Runner:
             row[f"momentum_{'xyz'[a]}"] = p
         if self.sim.open_bc is not None:
             row.update(self.sim.open_bc.diagnostics())
-        if self.sim.open_bc is not None:
-            row.update(self.sim.open_bc.diagnostics())
         if self.comm.rank == 0:
             new = not self.diag_path.exists()
             with open(self.diag_path, "a", newline="") as fh:
@@ -232,8 +224,6 @@ class Runner:
                 "config": dump(self.cfg)}
         if self.bubbles is not None:
             meta["bubbles"] = self.bubbles.state_dict()
-        if self.bubbles is not None:
-            meta["bubbles"] = self.bubbles.state_dict()
         path = write_checkpoint(self.comm, self.ckpt_dir, self.sim.step, self.sim.P, meta,
                                 keep=self.cfg["output"]["keep_checkpoints"])
         self.last_ckpt_wall = time.perf_counter()
@@ -249,8 +239,6 @@ class Runner:
         if self.snap_index == 0 and sim.t >= self.next_snapshot:
             self.snapshot()
             self.next_snapshot += self.every
-        if self.bubbles is not None:
-            self.bubbles.maybe_sample(sim)
         if self.bubbles is not None:
             self.bubbles.maybe_sample(sim)
         n = sim.n_global()
