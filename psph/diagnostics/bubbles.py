@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..geometry import Box, Cylinder, Sphere
 from ..kernels.neighbours import build_neighbour_list
 from .. import log
 
@@ -350,12 +351,14 @@ class BubbleMonitor:
         self.flow_rate = None
         if ob is not None and ob.inflows:
             self.flow_rate = sum(f.speed * f.pattern.shape[0] * m.dx ** (self.dim - 1) for f in ob.inflows)
+        # the orifice diameter of the Tate reference: the inflow buffer's cross-section (the tube that
+        # ends in the orifice) where there is one, else the orifice shape's
         self.orifice_diameter = None
-        if self.orifice is not None and hasattr(self.orifice, "lo"):
-            ext = np.asarray(self.orifice.hi) - np.asarray(self.orifice.lo)
-            self.orifice_diameter = float(min(ext[a] for a in range(self.dim) if a != self.vertical))
-        elif self.orifice is not None and hasattr(self.orifice, "radius"):
-            self.orifice_diameter = 2.0 * float(self.orifice.radius)
+        for spec in [f["shape"] for f in cfg.get("inflow") or []][:1] + [b["orifice"]]:
+            d = _transverse_size(build_shape(spec, self.dim) if spec is not None else None, self.dim, self.vertical)
+            if d is not None:
+                self.orifice_diameter = d
+                break
 
     # ------------------------------------------------------------------ sampling
     def maybe_sample(self, sim) -> None:
@@ -514,7 +517,7 @@ class BubbleMonitor:
         fig, ax = plt.subplots(figsize=(5, 6))
         ax.scatter(x[sel, hor] * 1e3, x[sel, self.vertical] * 1e3, c=labels[sel] % 10, cmap="tab10", s=4,
                    vmin=0, vmax=9)
-        if self.orifice is not None and hasattr(self.orifice, "lo"):
+        if isinstance(self.orifice, Box):
             lo, hi = np.asarray(self.orifice.lo) * 1e3, np.asarray(self.orifice.hi) * 1e3
             ax.add_patch(plt.Rectangle((lo[hor], lo[self.vertical]), hi[hor] - lo[hor],
                                        hi[self.vertical] - lo[self.vertical], fill=False, ec="k", lw=0.8))
@@ -526,6 +529,16 @@ class BubbleMonitor:
         fig.savefig(self.out / name, dpi=120)
         plt.close(fig)
         self.n_pictures += 1
+
+
+def _transverse_size(shape, dim: int, vertical: int) -> float | None:
+    """Width of a box (smallest extent across the vertical) or diameter of a cylinder along the vertical."""
+    if isinstance(shape, Box):
+        ext = np.asarray(shape.hi, float) - np.asarray(shape.lo, float)
+        return float(min(ext[a] for a in range(dim) if a != vertical))
+    if isinstance(shape, (Cylinder, Sphere)):
+        return 2.0 * float(shape.radius)
+    return None
 
 
 # --------------------------------------------------------------------------- csv helpers
