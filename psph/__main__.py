@@ -5,6 +5,7 @@
     python -m psph check CONFIG [--set ...]      validate, print resolved config and estimates
     python -m psph check --reference             print the annotated reference of every key
     python -m psph validate CASE [--resolution N ...] [--json FILE]
+    python -m psph workprecision [--cases ...] [--resolutions ...] [--quick] [--out docs]
 
 Exit codes: see psph/run.py (0 ok, 2 bad input, 3 unstable, 75 checkpointed).
 """
@@ -20,7 +21,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from . import __version__  # noqa: E402
 
-SUBCOMMANDS = ("run", "check", "validate", "bench")
+SUBCOMMANDS = ("run", "check", "validate", "bench", "workprecision")
 
 
 def _run_parser() -> argparse.ArgumentParser:
@@ -197,7 +198,8 @@ def main(argv=None) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         _run_parser().print_help()
         print("\ncommands:\n  run (default)  run a scene\n  check          validate a config\n"
-              "  validate       analytical validation cases\n  bench          throughput, time split, memory, 1 vs 2 ranks")
+              "  validate       analytical validation cases\n  bench          throughput, time split, memory, 1 vs 2 ranks\n"
+              "  workprecision  error against wall time (docs/performance.md)")
         return 0
     if argv[0] == "--version":
         print(f"psph {__version__}")
@@ -208,6 +210,10 @@ def main(argv=None) -> int:
         from .bench import main as bench_main
 
         return bench_main(rest)
+    if cmd == "workprecision":
+        from .workprecision import main as workprecision_main
+
+        return workprecision_main(rest)
     return {"run": cmd_run, "check": cmd_check, "validate": cmd_validate}[cmd](rest)
 
 
