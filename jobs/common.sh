@@ -5,10 +5,11 @@
 #   PSPH_LAUNCH   the MPI launcher line, e.g. "srun" or "mpiexec -n 64"
 #   PSPH_SUBMIT   the command that resubmits this job script
 #   PSPH_WALLTIME the wall-clock budget handed to psph (--walltime)
-# User settings (environment): PSPH_CONFIG, PSPH_OUT, PSPH_VENV, PSPH_EXTRA.
+# User settings (environment): PSPH_CONFIG (default configs/bubble_hires.yaml, the
+# 3D bubble scene at cluster resolution), PSPH_OUT, PSPH_VENV, PSPH_EXTRA.
 set -uo pipefail
 
-config="${PSPH_CONFIG:?set PSPH_CONFIG to the scene YAML}"
+config="${PSPH_CONFIG:-configs/bubble_hires.yaml}"
 out="${PSPH_OUT:-runs/$(basename "$config" .yaml)}"
 venv="${PSPH_VENV:-.venv}"
 [[ -f "$venv/bin/activate" ]] && source "$venv/bin/activate"

@@ -4,10 +4,12 @@
 #PBS -l walltime=04:00:00
 #PBS -j oe
 # Long psph runs on PBS Pro / Torque that checkpoint and resubmit themselves:
-#   qsub -v PSPH_CONFIG=configs/<scene>.yaml jobs/pbs.sh
+#   qsub jobs/pbs.sh                                   (configs/bubble_hires.yaml)
+#   qsub -v PSPH_CONFIG=configs/<scene>.yaml jobs/pbs.sh  (any other scene)
 # PBS sends SIGTERM at the limit (too late to checkpoint), so psph gets a
 # wall-time budget 5 minutes short of the requested walltime.
 cd "${PBS_O_WORKDIR:-$PWD}"
+export PSPH_CONFIG="${PSPH_CONFIG:-configs/bubble_hires.yaml}"
 nranks=$(wc -l < "${PBS_NODEFILE:-/dev/null}" 2>/dev/null || echo 0)
 [[ "$nranks" -gt 0 ]] || nranks=${PSPH_NRANKS:-2}
 export PSPH_LAUNCH="${PSPH_LAUNCH:-mpiexec -n $nranks}"

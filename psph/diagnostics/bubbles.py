@@ -426,32 +426,62 @@ class BubbleMonitor:
         ev = self.tracker.events
         out = {"detachments": len(ev)}
         if ev:
-            out.update(first_t=ev[0].t, first_volume=ev[0].volume, first_d_eq=ev[0].d_eq,
+            out.update(first_t=ev[0].t, first_t_prev=ev[0].t_prev, first_volume=ev[0].volume, first_d_eq=ev[0].d_eq,
                        mean_volume=float(np.mean([e.volume for e in ev])),
                        mean_d_eq=float(np.mean([e.d_eq for e in ev])))
         out["frequency"] = self.tracker.frequency()
+        last = getattr(self, "_last", None)
+        if last is not None:
+            att = next((c for c in last[2] if c.attached), None)
+            out["t_last"] = float(last[3])
+            out["attached_volume_last"] = float(att.volume) if att is not None else 0.0
+            out["attached_height_last"] = float(att.height) if att is not None else 0.0
+        out["flow_rate"] = self.flow_rate
+        out["orifice_diameter"] = self.orifice_diameter
         out["references"] = references(self.dim, self.flow_rate, self.orifice_diameter, self.sigma, self.drho, self.g)
         return out
 
-    def finish(self) -> None:
-        if self.comm.rank != 0:
-            return
-        s = self.summary()
+    def summary_lines(self, s: dict | None = None) -> list[str]:
+        """The end-of-run summary: detached volume, detachment time and frequency against the references."""
+        s = self.summary() if s is None else s
         unit = "m^2 (per unit depth)" if self.dim == 2 else "m^3"
+        mm = "mm^2" if self.dim == 2 else "mm^3"
+        scale = 1e6 if self.dim == 2 else 1e9
+        Q = s.get("flow_rate")
         if s["detachments"]:
-            lines = [f"bubbles: {s['detachments']} detachment(s); first at t = {s['first_t']:.4g} s, "
-                     f"volume {s['first_volume']:.4g} {unit}, d_eq {s['first_d_eq'] * 1e3:.3g} mm"]
+            lines = [f"bubbles: {s['detachments']} detachment(s); first between t = {s['first_t_prev']:.4g} and "
+                     f"{s['first_t']:.4g} s, volume {s['first_volume']:.4g} {unit} ({s['first_volume'] * scale:.3g} "
+                     f"{mm}), d_eq {s['first_d_eq'] * 1e3:.3g} mm"]
             if s["detachments"] > 1:
                 lines.append(f"mean detached volume {s['mean_volume']:.4g} {unit}, d_eq {s['mean_d_eq'] * 1e3:.3g} mm, "
                              f"bubbling frequency {s['frequency']:.4g} Hz")
             else:
                 lines.append("bubbling frequency: needs two detachments")
         else:
-            lines = ["bubbles: no detachment yet"]
+            lines = ["bubbles: no detachment yet"
+                     + (f" (attached bubble {s['attached_volume_last'] * scale:.3g} {mm}, "
+                        f"{s['attached_height_last'] * 1e3:.3g} mm tall at t = {s['t_last']:.4g} s)"
+                        if "t_last" in s else "")]
+        if Q:
+            lines.append(f"flow rate {Q:.4g} {'m^2/s' if self.dim == 2 else 'm^3/s'} (lattice buffer)"
+                         + (f", orifice {s['orifice_diameter'] * 1e3:.3g} mm" if s.get("orifice_diameter") else ""))
         for k, val in s["references"].items():
-            lines.append(f"reference {k}: {val:.4g} {unit}, d_eq {equivalent_diameter(val, self.dim) * 1e3:.3g} mm")
+            ln = f"reference {k}: {val:.4g} {unit} ({val * scale:.3g} {mm}), d_eq {equivalent_diameter(val, self.dim) * 1e3:.3g} mm"
+            if Q:
+                ln += f", growth time V/Q {val / Q * 1e3:.3g} ms"
+            if s["detachments"]:
+                ln += f"; first detached / reference = {s['first_volume'] / val:.3g}"
+            lines.append(ln)
+        return lines
+
+    def finish(self) -> None:
+        if self.comm.rank != 0:
+            return
+        s = self.summary()
+        lines = self.summary_lines(s)
         for ln in lines:
             self.log.info(ln)
+        (self.out / "bubble_summary.txt").write_text("\n".join(lines) + "\n")
         if self.plot:
             self.plot_series()
             if getattr(self, "_last", None) is not None:
@@ -505,26 +535,54 @@ class BubbleMonitor:
         return path
 
     def _picture(self, x, labels, comps, t, name) -> None:
+        """2D: the gas particles coloured by component.  3D: two side views, a slice one spacing thick
+        through the attached bubble's axis (or the first component's centroid) and the projection of
+        all the gas, beside a top view."""
         plt = _pyplot(self.log)
         if plt is None:
             return
         hor = 0
-        sel = np.ones(x.shape[0], dtype=bool)
-        if self.dim == 3:  # a slice through the attached bubble (or the first) normal to the remaining axis
+        colours = dict(c=labels % 10, cmap="tab10", vmin=0, vmax=9)
+        if self.dim == 2:
+            fig, ax = plt.subplots(figsize=(5, 6))
+            axes = [ax]
+            ax.scatter(x[:, hor] * 1e3, x[:, self.vertical] * 1e3, s=4, **colours)
+        else:
             rest = [a for a in range(3) if a not in (hor, self.vertical)][0]
-            c0 = comps[0].centroid[rest] if comps else float(np.median(x[:, rest]))
-            sel = np.abs(x[:, rest] - c0) < 0.75 * self.dx
-        fig, ax = plt.subplots(figsize=(5, 6))
-        ax.scatter(x[sel, hor] * 1e3, x[sel, self.vertical] * 1e3, c=labels[sel] % 10, cmap="tab10", s=4,
-                   vmin=0, vmax=9)
-        if isinstance(self.orifice, Box):
-            lo, hi = np.asarray(self.orifice.lo) * 1e3, np.asarray(self.orifice.hi) * 1e3
-            ax.add_patch(plt.Rectangle((lo[hor], lo[self.vertical]), hi[hor] - lo[hor],
-                                       hi[self.vertical] - lo[self.vertical], fill=False, ec="k", lw=0.8))
-        ax.set_aspect("equal")
-        ax.set_xlabel(f"{'xyz'[hor]} [mm]")
-        ax.set_ylabel(f"{'xyz'[self.vertical]} [mm]")
-        ax.set_title(f"gas at t = {t:.4g} s")
+            c0 = comps[0].centroid[rest] if comps else (float(np.median(x[:, rest])) if x.size else 0.0)
+            sel = np.abs(x[:, rest] - c0) <= 0.5 * self.dx * (1 + 1e-9) + 0.25 * self.dx
+            fig, axes = plt.subplots(1, 3, figsize=(13, 5.2), gridspec_kw={"width_ratios": [1, 1, 1]})
+            ax = axes[0]
+            ax.scatter(x[sel, hor] * 1e3, x[sel, self.vertical] * 1e3, s=14, c=labels[sel] % 10, cmap="tab10",
+                       vmin=0, vmax=9)
+            ax.set_title(f"slice {'xyz'[rest]} = {c0 * 1e3:.3g} mm (+- 0.75 dx)", fontsize=9)
+            order = np.argsort(x[:, rest])[::-1]  # nearer particles drawn last
+            axes[1].scatter(x[order, hor] * 1e3, x[order, self.vertical] * 1e3, s=10, alpha=0.35,
+                            c=labels[order] % 10, cmap="tab10", vmin=0, vmax=9)
+            axes[1].set_title("projection along " + "xyz"[rest], fontsize=9)
+            axes[2].scatter(x[:, hor] * 1e3, x[:, rest] * 1e3, s=10, alpha=0.35, **colours)
+            axes[2].set_title("top view (projection along " + "xyz"[self.vertical] + ")", fontsize=9)
+            axes[2].set_xlabel(f"{'xyz'[hor]} [mm]")
+            axes[2].set_ylabel(f"{'xyz'[rest]} [mm]")
+            axes[2].set_aspect("equal")
+        for a in axes[: 1 if self.dim == 2 else 2]:
+            if isinstance(self.orifice, Box):
+                lo, hi = np.asarray(self.orifice.lo) * 1e3, np.asarray(self.orifice.hi) * 1e3
+                a.add_patch(plt.Rectangle((lo[hor], lo[self.vertical]), hi[hor] - lo[hor],
+                                          hi[self.vertical] - lo[self.vertical], fill=False, ec="k", lw=0.8))
+            elif isinstance(self.orifice, Cylinder) and self.orifice.axis == self.vertical:
+                c, r = self.orifice.center * 1e3, self.orifice.radius * 1e3
+                lo = max(self.orifice.lo * 1e3, a.get_ylim()[0])
+                hi = min(self.orifice.hi * 1e3, a.get_ylim()[1])
+                a.add_patch(plt.Rectangle((c[hor] - r, lo), 2 * r, hi - lo, fill=False, ec="k", lw=0.8))
+            a.set_aspect("equal")
+            a.set_xlabel(f"{'xyz'[hor]} [mm]")
+            a.set_ylabel(f"{'xyz'[self.vertical]} [mm]")
+        att = next((c for c in comps if c.attached), None)
+        scale, mm = (1e6, "mm$^2$") if self.dim == 2 else (1e9, "mm$^3$")
+        fig.suptitle(f"gas at t = {t:.4g} s: {len(comps)} component(s)"
+                     + (f", attached {att.volume * scale:.3g} {mm}" if att is not None else "")
+                     + "".join(f", {c.volume * scale:.3g} {mm}" for c in comps if not c.attached)[:80], fontsize=10)
         fig.tight_layout()
         fig.savefig(self.out / name, dpi=120)
         plt.close(fig)

@@ -1,0 +1,77 @@
+"""The 3D bubble scene (configs/bubble.yaml) at CI size: the shipped config,
+with a narrower and shallower pool, runs a few hundred steps on one rank; the
+inflow buffer creates gas particles with ids from the counter, and the bubble
+monitor writes bubbles.csv, the end-of-run summary with the references and
+the pictures."""
+from __future__ import annotations
+
+import copy
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+from mpi4py import MPI
+
+from psph.config import validate
+from psph.io.snapshot import read_snapshot
+from psph.parallel.comm import Comm
+from psph.run import Runner
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def small_scene(out: Path, steps: int) -> dict:
+    """configs/bubble.yaml in a 5 mm wide, 4 mm deep pool (the orifice and the tube as shipped),
+    the inflow at twice the flow rate with a short ramp so that layers appear within the run."""
+    raw = yaml.safe_load((ROOT / "configs/bubble.yaml").read_text())
+    raw = copy.deepcopy(raw)
+    c = raw["inflow"][0]["shape"]["cylinder"]["center"][0]  # the orifice axis (x = y)
+    lo, hi = c - 0.0025, c + 0.0025
+    H = 0.004
+    raw["params"]["H"] = H
+    raw["params"]["Q"] = 2.0 * float(raw["params"]["Q"])
+    raw["domain"]["lo"][:2] = [lo, lo]
+    raw["domain"]["hi"] = [hi, hi, H + 0.003]
+    raw["fluid"][0]["shape"] = {"box": {"lo": [lo, lo, 0.0], "hi": [hi, hi, H]}}
+    raw["outflow"][0]["shape"] = {"box": {"lo": [lo, lo, H + 0.001], "hi": [hi, hi, H + 0.003]}}
+    raw["diagnostics"]["bubbles"]["region"] = {"box": {"lo": [lo, lo, 0.0], "hi": [hi, hi, H - 0.0005]}}
+    raw["diagnostics"]["bubbles"]["every"] = 5.0e-5
+    raw["inflow"][0]["ramp_time"] = 2.0e-4
+    raw["outflow"][0]["ramp_time"] = 2.0e-4
+    if raw["interface"]["model"] == "diffuse":
+        raw["interface"]["relax_time"] = 1.0
+    raw["time"] = {"end": 1.0, "max_steps": steps}
+    raw["output"] = {**raw["output"], "dir": str(out), "snapshot_every": 2.5e-4}
+    return raw
+
+
+def test_bubble3d_scene_injects_gas_and_monitors_it(tmp_path):
+    out = tmp_path / "out"
+    cfg = validate(small_scene(out, 300))
+    r = Runner(cfg, Comm(MPI.COMM_SELF))
+    assert r.run() == 0
+    snaps = sorted(out.glob("snap_*.h5"))
+    first, _ = read_snapshot(str(snaps[0]))
+    last, attrs = read_snapshot(str(snaps[-1]))
+    assert attrs["step"] == 300
+    gid = last["gid"]
+    assert len(gid) == len(np.unique(gid))
+    n_start = len(first["gid"])
+    new = gid[gid >= n_start]
+    assert new.size >= 24, "the inflow must have created at least two layers (12 particles each)"
+    # new ids come from the counter: consecutive from the scene's particle count
+    assert np.array_equal(np.sort(new), np.arange(n_start, n_start + new.size))
+    rows = list(csv.DictReader(open(out / "bubbles.csv")))
+    assert len(rows) >= 10
+    vols = [float(r_["attached_volume"]) for r_ in rows]
+    assert int(rows[-1]["attached"]) == 1 and vols[-1] > 0.0, "gas must stand above the orifice"
+    assert vols[-1] > vols[len(vols) // 2] > 0.0, "the attached bubble must grow"
+    summary = (out / "bubble_summary.txt").read_text()
+    assert "reference Davidson-Schueler volume" in summary and "reference Tate volume" in summary
+    # Tate's diameter is the orifice's (the inflow tube's), not the wider attachment zone's
+    tate = math.pi * 0.002 * 0.072 / (999.0 * 9.81)
+    assert f"{tate * 1e9:.3g} mm^3" in summary
+    assert (out / "bubbles.png").exists() and (out / "bubble_last.png").exists()
+    assert (out / "particles.xdmf").exists()
