@@ -15,9 +15,9 @@ Cases, their error metric and the default sweep (the case's own defaults for
 everything but the end time; the interface model's defaults are whatever
 psph.validate.two_phase and psph.physics use at the time of the run):
 
-    static_drop       laplace_error   N = 10, 14, 20, 28 per diameter, t = 0.5
+    static_drop       laplace_error   N = 10, 14, 20, 28, 40 per diameter, t = 0.5
     oscillating_drop  period_error    N = 10, 14, 20, 28 per diameter, t = 1.6 T
-    poiseuille        l2_error        N = 10, 14, 20, 28 across, t = 1 (single
+    poiseuille        l2_error        N = 10, 14, 20, 28, 40 across, t = 1 (single
                                       phase: one curve, no interface model)
 
 Before the timed runs each (case, model) runs once at a small size for a few
@@ -52,7 +52,7 @@ _T_OSC = 2 * math.pi / math.sqrt(6.0 / (0.2 ** 3 * 2.0))
 SPECS = {
     "static_drop": {
         "metric": "laplace_error", "models": ("csf", "diffuse"),
-        "resolutions": (10, 14, 20, 28), "quick_resolutions": (8, 10),
+        "resolutions": (10, 14, 20, 28, 40), "quick_resolutions": (8, 10),
         "opts": {"end": 0.5}, "quick_opts": {"end": 0.04}, "warmup_opts": {"end": 0.01},
         "length": "particles per drop diameter",
         "what": "2D drop at rest, R = 0.25, periodic unit box, to t = 0.5",
@@ -66,16 +66,17 @@ SPECS = {
         "length": "particles per drop diameter",
         "what": f"2D velocity-started drop (Morris 2000), R = 0.2, to t = 1.6 T = {1.6 * _T_OSC:.3f} "
                 f"(Lamb period T = {_T_OSC:.4f})",
-        "metric_doc": "|T_measured − T| / T, T_measured from the zero crossings of I_xx − I_yy "
-                      "(undefined, NaN, with fewer than two crossings after T/4)",
+        "metric_doc": "|T_measured − T| / T, T_measured from the shape moment I_xx − I_yy of the drop "
+                      "as psph.validate.two_phase measures it at this commit (undefined, NaN, where it "
+                      "finds no oscillation)",
     },
     "poiseuille": {
         "metric": "l2_error", "models": (None,),
-        "resolutions": (10, 14, 20, 28), "quick_resolutions": (8, 10),
+        "resolutions": (10, 14, 20, 28, 40), "quick_resolutions": (8, 10),
         "opts": {}, "quick_opts": {"end": 0.05}, "warmup_opts": {"end": 0.02},
         "length": "particles across the channel",
         "what": "2D plane Poiseuille start-up between no-slip walls, to t = 1 s = L²/ν "
-                "(single phase: neither CSF nor DI applies, one curve)",
+                "(single phase: neither CSF nor DI applies, one curve; particles include the wall particles)",
         "metric_doc": "relative L2 velocity error against the Morris et al. (1997) series at the end",
     },
 }
@@ -91,7 +92,7 @@ def _git(*args) -> str:
     try:
         r = subprocess.run(["git", *args], capture_output=True, text=True,
                            cwd=Path(__file__).resolve().parents[1], timeout=20)
-        return r.stdout.strip() if r.returncode == 0 else ""
+        return r.stdout.rstrip("\n") if r.returncode == 0 else ""
     except (OSError, subprocess.SubprocessError):
         return ""
 
@@ -104,7 +105,8 @@ def machine_info() -> dict:
     import numba
     import numpy
 
-    dirty = [ln[3:] for ln in _git("status", "--porcelain", "--untracked-files=no", "--", "psph").splitlines()]
+    dirty = [ln[3:] for ln in _git("status", "--porcelain", "--untracked-files=no", "--", "psph").splitlines()
+             if len(ln) > 3]
     return {
         "host": platform.node(), "cpus": os.cpu_count(), "platform": platform.platform(),
         "python": platform.python_version(), "numpy": numpy.__version__, "numba": numba.__version__,
@@ -242,10 +244,20 @@ def _note(rec) -> str:
     notes = []
     if rec["case"] == "oscillating_drop":
         nz = m.get("n_zero_crossings")
+        T = m.get("period")
         if not _finite(rec.get("error")):
             notes.append(f"no period: {nz} zero crossing(s) of I_xx − I_yy after T/4")
         else:
-            notes.append(f"T = {_fmt(m.get('period'), 4)} from {nz} crossings")
+            s = f"T = {_fmt(T, 4)}"
+            if _finite(m.get("fit_residual")):
+                s += f" (damped-sine fit, residual {_fmt(m['fit_residual'], 2)})"
+            notes.append(s)
+            t_end = m.get("t_end")
+            if _finite(T) and _finite(t_end) and T > t_end:
+                notes.append(f"T longer than the run (t = {_fmt(t_end, 3)}): no full oscillation seen")
+            notes.append(f"{nz} zero crossing(s) after T/4"
+                         + (f", T from them {_fmt(m['period_zero_crossings'], 4)}"
+                            if _finite(m.get("period_zero_crossings")) else ""))
     elif rec["case"] == "static_drop":
         notes.append(f"Δp = {_fmt(m.get('pressure_jump'), 4)} (σ/R_e = {_fmt(m.get('pressure_jump_reference'), 4)}), "
                      f"Ca_s = {_fmt(m.get('spurious_ca'))}")
@@ -356,6 +368,12 @@ def command_line(data) -> str:
     return data.get("command") or "python -m psph workprecision"
 
 
+def _n_res(data) -> str:
+    counts = sorted({len({r["resolution"] for r in data.get("runs", []) if r["case"] == c})
+                     for c in data.get("cases", [])})
+    return " or ".join(str(c) for c in counts) or "no"
+
+
 def render_markdown(data, plots: dict) -> str:
     m = data.get("machine", {})
     dirty = m.get("uncommitted_psph_files") or []
@@ -370,7 +388,7 @@ def render_markdown(data, plots: dict) -> str:
         "<!-- generated by `python -m psph workprecision`; do not edit by hand -->",
         "",
         "Work-precision of the validation cases: the error metric of each case against the wall-clock",
-        "time of the run, at four resolutions, for the sharp-interface CSF model (\"basic SPH\") and the",
+        f"time of the run, at {_n_res(data)} resolutions, for the sharp-interface CSF model (\"basic SPH\") and the",
         "Cahn–Hilliard diffuse interface (DI-SPH) on the same axes. Every run goes through",
         "`psph.validate.run_case` with the case's default options (only the end time is set), so the",
         "figures follow whatever the model defaults are at the commit below.",
