@@ -237,6 +237,15 @@ def work_slope(runs):
     return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx if sxx > 0 else float("nan")
 
 
+def _suspect(rec) -> str:
+    """Why a finite error is not a measurement of what the metric means ('' if it is)."""
+    m = rec.get("metrics", {})
+    if rec["case"] == "oscillating_drop" and _finite(m.get("period")) and _finite(m.get("t_end")) \
+            and m["period"] > m["t_end"]:
+        return "fitted period longer than the run"
+    return ""
+
+
 def _note(rec) -> str:
     if "failed" in rec:
         return f"run failed: {rec['failed'][:120]}"
@@ -252,9 +261,8 @@ def _note(rec) -> str:
             if _finite(m.get("fit_residual")):
                 s += f" (damped-sine fit, residual {_fmt(m['fit_residual'], 2)})"
             notes.append(s)
-            t_end = m.get("t_end")
-            if _finite(T) and _finite(t_end) and T > t_end:
-                notes.append(f"T longer than the run (t = {_fmt(t_end, 3)}): no full oscillation seen")
+            if _suspect(rec):
+                notes.append(f"T longer than the run (t = {_fmt(m.get('t_end'), 3)}): no full oscillation seen")
             notes.append(f"{nz} zero crossing(s) after T/4"
                          + (f", T from them {_fmt(m['period_zero_crossings'], 4)}"
                             if _finite(m.get("period_zero_crossings")) else ""))
@@ -323,8 +331,9 @@ def plot_case(data, case, path) -> bool:
     spec = data.get("specs", {}).get(case, SPECS.get(case, {}))
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     notes, plotted = [], 0
-    for model, runs in _groups(data, case):
+    for k, (model, runs) in enumerate(_groups(data, case)):
         color, marker = MODEL_STYLE.get(model, ("k", "x"))
+        offset = (5, 5) if k % 2 == 0 else (5, -12)  # (the labels of two models apart)
         label = MODEL_LABELS.get(model, str(model))
         ok = sorted([r for r in runs if _finite(r.get("error")) and r["error"] > 0 and r.get("wall_time_s", 0) > 0
                      and "failed" not in r], key=lambda r: r["resolution"])
@@ -337,9 +346,14 @@ def plot_case(data, case, path) -> bool:
             continue
         plotted += 1
         ax.plot([r["wall_time_s"] for r in ok], [r["error"] for r in ok], marker=marker, color=color, label=label)
+        odd = [r for r in ok if _suspect(r)]
+        if odd:
+            ax.plot([r["wall_time_s"] for r in odd], [r["error"] for r in odd], marker=marker, color=color,
+                    linestyle="none", markerfacecolor="white", markersize=9)
+            notes.append(f"{label}, hollow: {_suspect(odd[0])} (N = {', '.join(str(r['resolution']) for r in odd)})")
         for r in ok:
             ax.annotate(str(r["resolution"]), (r["wall_time_s"], r["error"]), textcoords="offset points",
-                        xytext=(5, 5), fontsize=8, color=color)
+                        xytext=offset, fontsize=8, color=color)
     ax.set_xscale("log")
     ax.set_yscale("log")
     from matplotlib.ticker import FuncFormatter
