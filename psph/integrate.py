@@ -40,7 +40,7 @@ def time_step(model: Model, vmax: float, amax: float, ch_lambda: float = 0.0) ->
     }
     if model.interface != "none":  # Brackbill et al. (1992) capillary-wave limit (DESIGN.md §4)
         limits["capillary"] = 0.25 * math.sqrt(model.rho_mean * model.h ** 3 / (2.0 * math.pi * model.sigma))
-    if model.interface == "diffuse":
+    if model.interface == "diffuse" and not model.ch_subcycled:  # (sub-cycled: its own steps)
         from .physics.diffuse import time_step_limit
 
         limits["cahn_hilliard"] = time_step_limit(model.mobility, model.beta, model.kappa,
@@ -58,6 +58,7 @@ class MidpointIntegrator:
         self.comm = comm
         self.last_limit = ""
         self.last_amax = 0.0
+        self.last_ch_substeps = 0  # (time.cahn_hilliard: subcycled) Cahn-Hilliard steps in the last step
 
     def step(self, P: Particles, t: float, t_end: float | None = None) -> float:
         """Advance the real particles by one step; returns dt. Ghosts are stale after."""
@@ -97,10 +98,12 @@ class MidpointIntegrator:
             x[wall] += half * vw[wall]
         if cont:
             rho[fluid] += half * drho[fluid]
+        sub = di and model.ch_subcycled
         if di:
             C = P.real("C")
             C0 = C.copy()
-            C[fluid] += half * dC[fluid]
+            if not sub:  # (sub-cycled: the forces of both stages see C^n; C moves after)
+                C[fluid] += half * dC[fluid]
         vhalf = v.copy()
 
         solver.refresh_positions(P)
@@ -110,6 +113,8 @@ class MidpointIntegrator:
         # current, same neighbour list: no extra halo refresh), applied after the update.
         shift = shifting.compute(model, solver.offsets, solver.nbr, P, dt, vmax,
                                  *solver.pair_values()) if model.shifting else None
+        if sub:  # C^n -> C^{n+1} on the corrector's (midpoint) geometry, before x moves
+            self.last_ch_substeps = solver.cahn_hilliard_substeps(P, C0[:P.n_real], dt)
 
         # Re-fetch the views: a neighbour-list rebuild in refresh_positions may
         # have grown (reallocated) the particle arrays.
@@ -121,7 +126,7 @@ class MidpointIntegrator:
             x[wall] += dt * P.real("vwall")[wall]
         if cont:
             rho[fluid] = rho0[fluid] + dt * drho[fluid]
-        if di:
+        if di and not sub:
             C = P.real("C")
             C[fluid] = C0[fluid] + dt * dC[fluid]
         if shift is not None:  # particle shifting hook: x += delta r, Taylor-corrected v (, rho)

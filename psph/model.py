@@ -62,6 +62,7 @@ class Model:
     laplacian: int = 0  # psph.physics.diffuse.LAPLACIANS index
     cos_theta: float = 0.0  # wetting coefficient k_w = cos(contact angle)
     ch_factor: float = 0.5  # safety factor of the Cahn-Hilliard time-step limit
+    ch_subcycled: bool = False  # time.cahn_hilliard: subcycled (Solver.cahn_hilliard_substeps)
     lattice_lambda: float = 0.0  # Gershgorin radius of the SPH Laplacian on the initial lattice (1/m^2)
     relax_time: float = 0.0  # initial relaxation, in interface times eps^2 / (M beta)
 
@@ -136,7 +137,7 @@ def build_model(cfg: dict) -> Model:
         itf = dict(interface=itf_cfg["model"], interface_form=itf_cfg["form"], sigma=float(itf_cfg["sigma"]),
                    liquid=names.index(itf_cfg["liquid"]), rho_mean=float(rho0.mean()))
     if itf_cfg.get("model", "none") == "diffuse":
-        itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c))
+        itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c, float(rho0.mean())))
     sh = cfg.get("shifting") or {}
     shift = {}
     if sh.get("enabled", False):
@@ -201,7 +202,7 @@ def lattice_laplacian_radius(form: int, kid: int, dim: int, dx: float, h: float,
 
 
 def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, support: float,
-                        t: dict, c: np.ndarray) -> dict:
+                        t: dict, c: np.ndarray, rho_mean: float) -> dict:
     """Cahn-Hilliard coefficients from sigma, the width and the mobility (DESIGN.md §3)."""
     from .physics import diffuse
 
@@ -214,7 +215,18 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
     lam = lattice_laplacian_radius(form, kid, dim, dx, h, support)
     M = itf["mobility"]
     auto = M is None
-    if auto:
+    subcycled = t["cahn_hilliard"] == "subcycled"
+    if auto and subcycled:
+        # The profile must relax faster than the interface moves: its relaxation time
+        # eps^2 / (M beta) (the "interface time") is set to the capillary time at the
+        # interface's own scale, sqrt(rho eps^3 / sigma), the fastest capillary motion the
+        # profile can carry (about 10 capillary time-step limits).  At a mobility 10 x
+        # smaller (the coupled default below, on the velocity-started drop at 20 particles
+        # per diameter) the profile lags the flow: the drop is over-damped, its period
+        # 10-50 % off (docs/validation.md).  M ~ eps^1.5 -> 0 with the resolution.
+        t_cap = math.sqrt(rho_mean * eps ** 3 / float(itf["sigma"]))
+        M = eps * eps / (beta * t_cap)
+    elif auto:
         # The largest mobility whose Cahn-Hilliard limit on the initial lattice equals the
         # acoustic limit at rest: the diffuse interface then costs no extra steps.  The
         # Gershgorin radius grows a little as the lattice disorders, so the CH limit can
@@ -224,4 +236,5 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
     return dict(eps=eps, kappa=kappa, beta=beta, mobility=float(M), mobility_auto=auto, laplacian=form,
                 cos_theta=math.cos(math.radians(float(itf["contact_angle"]))),
                 ch_factor=float(t["cahn_hilliard_factor"]), lattice_lambda=lam,
+                ch_subcycled=t["cahn_hilliard"] == "subcycled",
                 relax_time=float(itf["relax_time"]))

@@ -255,6 +255,12 @@ SCHEMA = Section(
                 "cahn_hilliard_factor": Key("float", default=0.5, gt=0, max=1,
                                             doc="interface.model diffuse: safety factor of the explicit "
                                                 "Cahn-Hilliard limit (1: the stability bound)"),
+                "cahn_hilliard": Key("choice", default="coupled", choices=("coupled", "subcycled"),
+                                     doc="interface.model diffuse: coupled: C is integrated with the state and the "
+                                         "explicit Cahn-Hilliard limit is one of the time-step limits; subcycled: "
+                                         "the hydrodynamic step ignores that limit and C takes as many explicit "
+                                         "Cahn-Hilliard sub-steps per step as it needs (particles frozen at the "
+                                         "corrector's positions): a large mobility without small steps"),
                 "max_steps": Key("int", default=None, nullable=True, min=0, doc="stop after this many steps (whole run)"),
             },
             doc="time stepping (explicit midpoint predictor-corrector)",

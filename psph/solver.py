@@ -304,12 +304,50 @@ class Solver:
         pair_wf_into(m.kid, m.dim, m.h, A["x"], self.offsets, self.nbr, n_real, w, f)
         fl = A["kind"][:P.n] == 0
         A["vol"][:P.n][fl] = A["m"][:P.n][fl] / A["rho"][:P.n][fl]
-        lap = np.empty(n_real)
-        dC = np.empty(n_real)
         lam = self.comm.max(m.lattice_lambda)
         dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
         steps = int(math.ceil(interface_times * m.interface_time / dt))
+        self._cahn_hilliard_loop(P, w, f, steps, dt, lam, adapt=True)
+        P.clear_ghosts()
+        return steps
+
+    def cahn_hilliard_substeps(self, P: Particles, C_start: np.ndarray, dt: float) -> int:
+        """Sub-cycled Cahn-Hilliard (time.cahn_hilliard: subcycled): C^{n+1} from C^n
+        (C_start, the real particles) by as many explicit steps of Eq. (3) over dt as
+        its stability limit needs, on the geometry of the last evaluation (the
+        corrector's midpoint positions, its kernel values and volumes: particles
+        frozen, as the midpoint rule evaluates the rate there).  Advection of C is the
+        particles' motion itself; the split only moves the diffusion off the
+        hydrodynamic step.  Returns the number of sub-steps."""
+        from .physics import diffuse
+
+        m = self.model
+        A = P.arrays
+        n_real = P.n_real
+        A["C"][:n_real] = C_start
+        self.halo.refresh(P, ["C"])
+        w, f = self.pair_values()
+        lam = self.comm.max(max(self.ch_lambda, m.lattice_lambda))
+        dt_ch = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, m.ch_factor)
+        steps = max(1, int(math.ceil(dt / dt_ch * (1.0 - 1e-12))))
+        self._cahn_hilliard_loop(P, w, f, steps, dt / steps, lam, adapt=False)
+        return steps
+
+    def _cahn_hilliard_loop(self, P: Particles, w, f, steps: int, dt: float, lam: float, adapt: bool) -> None:
+        """`steps` forward-Euler steps of the Cahn-Hilliard equation alone on frozen
+        particles (wall colour, lap C, phi, transport; C refreshed on ghosts after each).
+        adapt: shorten dt if the Laplacian's Gershgorin radius grows (relaxation of a
+        disordered start); else the caller's dt is kept (the geometry is fixed)."""
+        from .physics import diffuse
+
+        m = self.model
+        A = P.arrays
+        n_real = P.n_real
+        lap = np.empty(n_real)
+        dC = np.empty(n_real)
+        fl_r = A["kind"][:n_real] == 0
         has_walls = self.has_walls
+        t0 = time.perf_counter()
         for _ in range(steps):
             if has_walls:
                 diffuse.wall_colour(n_real, self.offsets, self.nbr, w, A["x"], A["kind"], A["C"], m.cos_theta,
@@ -321,12 +359,11 @@ class Solver:
             self.halo.refresh(P, ["phi"])
             lam_now = diffuse.transport(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["phi"], A["vol"],
                                         m.kid, m.h, m.dim, m.laplacian, m.mobility, dC)
-            fl_r = A["kind"][:n_real] == 0
             A["C"][:n_real][fl_r] += dt * dC[fl_r]
             self.halo.refresh(P, ["C"])
-            lam_now = self.comm.max(lam_now)  # (collective on every rank, every step)
-            if lam_now > lam:  # (disordered start) stay inside the stability bound
-                lam = lam_now
-                dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
-        P.clear_ghosts()
-        return steps
+            if adapt:
+                lam_now = self.comm.max(lam_now)  # (collective on every rank, every step)
+                if lam_now > lam:  # (disordered start) stay inside the stability bound
+                    lam = lam_now
+                    dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
+        self.timers.add("cahn_hilliard", time.perf_counter() - t0)

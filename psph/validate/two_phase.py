@@ -86,7 +86,8 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, si
         "fluid": [{"shape": {"difference": [{"all": True}, drop_shape]}, "phase": "ambient",
                    "velocity": ambient_velocity},
                   {"shape": drop_shape, "phase": "drop", "pressure": p_drop, "velocity": drop_velocity}],
-        "time": {"end": float(opts.get("end", end))},
+        "time": {"end": float(opts.get("end", end)),
+                 **({"cahn_hilliard": opts["cahn_hilliard"]} if "cahn_hilliard" in opts else {})},
     }
 
 
@@ -129,7 +130,7 @@ def _osc_build(N, opts):
     vel = [f"{V0} * (x / {r0}) * (1 - y**2 / ({r0} * {r})) * {e}",
            f"-{V0} * (y / {r0}) * (1 - x**2 / ({r0} * {r})) * {e}"]
     return _drop_config("oscillating_drop", N, opts, {"circle": {"center": [0.0, 0.0], "radius": OSC_R}},
-                        2.0 * OSC_R / N, 0.05, 1.5, 3.0 * _osc_period_2d(), None, centred=True,
+                        2.0 * OSC_R / N, float(opts.get("nu", 0.05)), 1.5, 3.0 * _osc_period_2d(), None, centred=True,
                         drop_velocity=vel, ambient_velocity=vel)
 
 
@@ -189,11 +190,18 @@ def _observe(sim, history, opts):
     mom = np.linalg.norm((m[:, None] * v).sum(axis=0))
     mom_rel = float(mom / (m.sum() * umax)) if umax > 0 else 0.0
     jump = _jump(x, p, drop, sim.model.dx, sim.model.dim)[0]
-    # Shape moment on the model's own interface (diffuse: C > 0, which the transport may
-    # move relative to the phases; csf: the phase).
-    inner = _model_interior(sim, drop) if sim.model.interface == "diffuse" and drop.sum() <= (~drop).sum() else drop
-    xd = x[inner] - x[inner].mean(axis=0)
-    ixy = float((xd[:, 0] ** 2).mean() - (xd[:, 1] ** 2).mean())
+    # Shape moment on the model's own interface (csf: the phase; diffuse: the colour,
+    # weighted by (C + 0.9) / 1.8 in [0, 1], which the transport may move relative to the phases: a
+    # smooth weight, where the set C > 0 jumps when one particle's C changes sign).
+    if sim.model.interface == "diffuse" and drop.sum() <= (~drop).sum():
+        P = sim.P
+        (C,) = _gather(sim, P.real("C")[P.real("kind") == 0])
+        wgt = np.clip((C + 0.9) / 1.8, 0.0, 1.0)  # (0 in the bulk ambient: no far-field bias)
+    else:
+        wgt = drop.astype(float)
+    xc = (wgt[:, None] * x).sum(axis=0) / wgt.sum()
+    xd = x - xc
+    ixy = float((wgt * (xd[:, 0] ** 2 - xd[:, 1] ** 2)).sum() / wgt.sum())
     csum = _colour_sum(sim) if sim.model.interface == "diffuse" else 0.0
     history.append((sim.t, mu * umax / sim.model.sigma, mom_rel, float(mom), jump, ixy, csum))
 
@@ -308,6 +316,37 @@ def _zero_crossings(t, s):
     return t[idx] - s[idx] * (t[idx + 1] - t[idx]) / (s[idx + 1] - s[idx])
 
 
+def _fit_damped(t, s, omega_ref):
+    """Least-squares fit s = a + exp(-g t) (b cos w t + c sin w t) (numpy only).
+
+    The offset a absorbs a drop that settles slightly elongated (the particle
+    arrangement left by the flow holds a residual deformation of ~1 % in both
+    models); zero crossings of s are biased by it.  For each (w, g) on a grid the
+    fit is linear in (a, b, c); the best grid point is refined twice on finer
+    grids.  Returns (w, g, rms residual / max|s - a|)."""
+    def solve(w, g):
+        e = np.exp(-g * t)
+        A = np.stack([np.ones_like(t), e * np.cos(w * t), e * np.sin(w * t)], axis=1)
+        coef, *_ = np.linalg.lstsq(A, s, rcond=None)
+        r = s - A @ coef
+        return float(r @ r), coef
+
+    best = None
+    w_lo, w_hi, g_lo, g_hi = 0.3 * omega_ref, 2.5 * omega_ref, 0.0, 2.0 * omega_ref
+    for _ in range(3):
+        for w in np.linspace(w_lo, w_hi, 61):
+            for g in np.linspace(g_lo, g_hi, 41):
+                res, coef = solve(w, g)
+                if best is None or res < best[0]:
+                    best = (res, w, g, coef)
+        dw, dg = (w_hi - w_lo) / 30, (g_hi - g_lo) / 20
+        w_lo, w_hi = best[1] - dw, best[1] + dw
+        g_lo, g_hi = max(best[2] - dg, 0.0), best[2] + dg
+    res, w, g, coef = best
+    scale = float(np.abs(s - coef[0]).max()) or 1.0
+    return float(w), float(g), math.sqrt(res / t.size) / scale
+
+
 def _measure_oscillation(sim, history, opts, period_ref):
     t, ca, out, series = _common(sim, history)
     s = np.array([h[5] for h in history])
@@ -343,9 +382,28 @@ def _measure_oscillation(sim, history, opts, period_ref):
         pt, pk = np.array(peaks_t[1:-1] or peaks_t), np.array(peaks[1:-1] or peaks)
         if pk.size >= 2 and np.all(pk > 0):
             damping = float(-np.polyfit(pt, np.log(pk), 1)[0])
+    # The period and damping rate from a damped-sinusoid fit from the first extremum on
+    # (the velocity start is not a pure n = 2 mode before it).
+    omega_ref = 2.0 * math.pi / period_ref
+    k0 = int(np.argmax(np.abs(s[t <= 0.5 * period_ref]))) if (t <= 0.5 * period_ref).any() else 0
+    fit_sel = t >= t[k0]
+    w_fit, g_fit, fit_resid = (_fit_damped(t[fit_sel], s[fit_sel], omega_ref) if fit_sel.sum() >= 8
+                               else (float("nan"),) * 3)
+    period_fit = 2.0 * math.pi / w_fit if w_fit > 0 else float("nan")
+    # Undamped (natural) frequency of a linear oscillator with the fitted damping, the
+    # quantity Lamb's inviscid formula gives: sqrt(w^2 + g^2).
+    period_natural = 2.0 * math.pi / math.hypot(w_fit, g_fit) if w_fit > 0 else float("nan")
     out.update({
-        "period_error": abs(period - period_ref) / period_ref if math.isfinite(period) else float("nan"),
-        "period": period,
+        "period_error": abs(period_fit - period_ref) / period_ref if math.isfinite(period_fit) else float("nan"),
+        "period": period_fit,
+        "period_natural": period_natural,
+        "period_natural_error": abs(period_natural - period_ref) / period_ref
+        if math.isfinite(period_natural) else float("nan"),
+        "damping_rate_fit": g_fit,
+        "fit_residual": fit_resid,
+        "period_zero_crossings": period,
+        "period_error_zero_crossings": abs(period - period_ref) / period_ref if math.isfinite(period)
+        else float("nan"),
         "period_reference": period_ref,
         "n_zero_crossings": int(zc.size),
         "damping_rate": damping,

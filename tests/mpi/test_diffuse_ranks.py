@@ -21,7 +21,7 @@ pytestmark = pytest.mark.mpi
 STEPS = 30
 
 
-def _raw(form: str) -> dict:
+def _raw(form: str, cahn_hilliard: str = "coupled") -> dict:
     dx = 0.05
     return {
         "dim": 2,
@@ -36,12 +36,15 @@ def _raw(form: str) -> dict:
                   {"shape": {"circle": {"center": [1.0, 0.0], "radius": 0.4}}, "phase": "liq"}],
         "walls": [{"faces": ["y-", "y+"]}],
         "body_force": [0.0, -1.0],
-        "time": {"end": 1.0},
+        "time": {"end": 1.0, "cahn_hilliard": cahn_hilliard},
     }
 
 
-def _run(comm: Comm, form: str) -> dict:
-    sim = Simulation(validate(_raw(form)), comm)
+def _run(comm: Comm, form: str, cahn_hilliard: str = "coupled") -> dict:
+    raw = _raw(form, cahn_hilliard)
+    if cahn_hilliard == "subcycled":  # several sub-steps per step (each with its halo refreshes)
+        raw["interface"]["mobility"] = 0.02
+    sim = Simulation(validate(raw), comm)
     csum0 = comm.sum(float(sim.P.real("C")[sim.P.real("kind") == 0].sum()))
     for _ in range(STEPS):
         sim.advance(1.0)
@@ -53,11 +56,12 @@ def _run(comm: Comm, form: str) -> dict:
     return out
 
 
-@pytest.mark.parametrize("form", ["stress", "potential"])
-def test_diffuse_same_state_on_any_rank_count(form):
+@pytest.mark.parametrize("form, cahn_hilliard", [("stress", "coupled"), ("potential", "coupled"),
+                                                ("stress", "subcycled")])
+def test_diffuse_same_state_on_any_rank_count(form, cahn_hilliard):
     world = Comm(MPI.COMM_WORLD)
-    par = _run(world, form)
-    ref = _run(Comm(MPI.COMM_SELF), form)
+    par = _run(world, form, cahn_hilliard)
+    ref = _run(Comm(MPI.COMM_SELF), form, cahn_hilliard)
     ok = np.array_equal(par["gid"], ref["gid"])
     dx = float(np.abs(par["x"] - ref["x"]).max())
     dv = float(np.abs(par["v"] - ref["v"]).max())

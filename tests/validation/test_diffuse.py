@@ -228,6 +228,45 @@ def test_cahn_hilliard_time_step_limit(comm):
     assert np.abs(sim.P.real("C")).max() < 1.2
 
 
+def test_subcycled_cahn_hilliard(comm):
+    """time.cahn_hilliard: subcycled.  At 10x the auto mobility the hydrodynamic step
+    stays at the acoustic limit and C takes the sub-steps the coupled scheme would
+    have taken as whole steps; sum C is conserved and C stays bounded.  At the auto
+    mobility (one sub-step per step) it follows the coupled scheme closely."""
+    raw = _drop_raw(relax_time=1.0)
+    m = build_model(validate(raw))
+    raw["interface"]["mobility"] = 10 * m.mobility
+    raw["time"]["cahn_hilliard"] = "subcycled"
+    sim = Simulation(validate(raw), comm)
+    fl = sim.P.real("kind") == 0
+    c0 = float(sim.P.real("C")[fl].sum())
+    subs = []
+    for _ in range(20):
+        sim.advance(1.0)
+        subs.append(sim.integrator.last_ch_substeps)
+    assert sim.integrator.last_limit != "cahn_hilliard"
+    dt_ac = m.cfl * m.h / (m.c_max + float(np.abs(sim.P.real("v")).max()) * 2)
+    assert sim.dt > 0.5 * dt_ac
+    assert min(subs) >= 10 and max(subs) <= 14, subs  # 10x the auto M: ~10 sub-steps (lattice disorder)
+    C = sim.P.real("C")[sim.P.real("kind") == 0]
+    assert abs(float(C.sum()) - c0) < 1e-10 * max(abs(c0), 1.0)
+    assert np.abs(C).max() < 1.2
+    # one sub-step per step at the auto mobility: close to the coupled scheme
+    states = {}
+    for mode in ("coupled", "subcycled"):
+        r = _drop_raw(relax_time=1.0)
+        r["time"]["cahn_hilliard"] = mode
+        s = Simulation(validate(r), comm)
+        for _ in range(20):
+            s.advance(1.0)
+        order = np.argsort(s.P.real("gid"))
+        states[mode] = (s.P.real("C")[order].copy(), s.P.real("v")[order].copy())
+    dC = float(np.abs(states["coupled"][0] - states["subcycled"][0]).max())
+    vmax = float(np.abs(states["coupled"][1]).max())
+    dv = float(np.abs(states["coupled"][1] - states["subcycled"][1]).max())
+    assert dC < 0.02 and dv < 0.1 * vmax, (dC, dv, vmax)
+
+
 @pytest.mark.parametrize("change, key", [
     (lambda r: r["interface"].update(form="curvature"), "interface.form"),
     (lambda r: r["interface"].update(width=1e-6), "interface.width"),
