@@ -124,7 +124,7 @@ def run_one(case: str, model, N: int, comm, opts: dict) -> dict:
     o = dict(opts)
     if model is not None:
         o["model"] = model
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rec = {"case": case, "model": model, "model_label": MODEL_LABELS[model], "resolution": N,
            "error_metric": spec["metric"], "options": o}
     try:
@@ -133,12 +133,12 @@ def run_one(case: str, model, N: int, comm, opts: dict) -> dict:
         rec.update({"failed": f"{type(e).__name__}: {e}", "wall_time_s": time.perf_counter() - t0,
                     "error": float("nan")})
         return rec
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     metrics = {k: v for k, v in r["metrics"].items() if not isinstance(v, (list, dict))}
     err = metrics.get(spec["metric"], float("nan"))
     rec.update({
         "model_name": r["model"], "particles": r["particles"], "steps": r["steps"], "ranks": r["ranks"],
-        "wall_time_s": wall, "stepping_time_s": r["wall_time_s"],
+        "wall_time_s": wall, "cpu_time_s": cpu, "stepping_time_s": r["wall_time_s"],
         "particle_steps_per_s": r["particle_steps_per_s"],
         "error": float(err) if err is not None else float("nan"), "metrics": metrics,
     })
@@ -286,13 +286,14 @@ def _groups(data, case):
 def table_markdown(data, case) -> str:
     spec = data.get("specs", {}).get(case, SPECS.get(case, {}))
     metric = spec.get("metric", "error")
-    lines = [f"| model | N | particles | steps | wall time (s) | of which stepping (s) | particle-steps/s | "
-             f"{metric} | note |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = [f"| model | N | particles | steps | wall time (s) | of which stepping (s) | CPU time (s) | "
+             f"particle-steps/s | {metric} | note |", "|---|---|---|---|---|---|---|---|---|---|"]
     for model, runs in _groups(data, case):
         for r in sorted(runs, key=lambda r: r["resolution"]):
             lines.append("| " + " | ".join([
                 MODEL_LABELS.get(model, str(model)), str(r["resolution"]), _fmt(r.get("particles")),
                 _fmt(r.get("steps")), _fmt(r.get("wall_time_s")), _fmt(r.get("stepping_time_s")),
+                _fmt(r.get("cpu_time_s")),
                 _fmt(r.get("particle_steps_per_s")), _fmt_err(r.get("error")), _note(r)]) + " |")
     return "\n".join(lines)
 
@@ -427,7 +428,8 @@ def render_markdown(data, plots: dict) -> str:
         "",
         "*Wall time* is the whole `run_case` call: scene set-up (for DI the frozen-particle colour relaxation),",
         "the time loop and the measurement; *stepping* is the time loop alone (run_case's `wall_time_s`),",
-        "from which particle-steps/s is computed. Each case and model first runs a few untimed steps so that",
+        "from which particle-steps/s is computed; *CPU time* is the process time of the whole call, which the",
+        "other jobs on the machine inflate much less than the wall time. Each case and model first runs a few untimed steps so that",
         "Numba compilation is not in the timings. N is the resolution of the case (see each section).",
         "",
     ]

@@ -15,7 +15,7 @@ try:
 except ImportError:  # pragma: no cover
     HAVE_MPL = False
 
-RUN_KEYS = {"case", "model", "resolution", "particles", "steps", "wall_time_s", "stepping_time_s",
+RUN_KEYS = {"case", "model", "resolution", "particles", "steps", "wall_time_s", "stepping_time_s", "cpu_time_s",
             "particle_steps_per_s", "error_metric", "error", "metrics", "options"}
 
 
@@ -38,7 +38,7 @@ def test_quick_json(quick):
         assert "failed" not in r
         assert r["model"] is None and r["error_metric"] == "l2_error"
         assert r["particles"] > 0 and r["steps"] > 0
-        for k in ("wall_time_s", "stepping_time_s", "particle_steps_per_s"):
+        for k in ("wall_time_s", "stepping_time_s", "cpu_time_s", "particle_steps_per_s"):
             assert math.isfinite(r[k]) and r[k] > 0, (k, r[k])
         assert r["stepping_time_s"] <= r["wall_time_s"]
         assert math.isfinite(r["error"]) and r["error"] > 0
@@ -59,7 +59,7 @@ def test_quick_png(quick):
 def _synthetic():
     def run(case, model, N, t, err, **metrics):
         return {"case": case, "model": model, "model_label": wp.MODEL_LABELS[model], "resolution": N,
-                "particles": 4 * N * N, "steps": 50 * N, "wall_time_s": t, "stepping_time_s": 0.9 * t,
+                "particles": 4 * N * N, "steps": 50 * N, "wall_time_s": t, "stepping_time_s": 0.9 * t, "cpu_time_s": 0.8 * t,
                 "particle_steps_per_s": 4 * N * N * 50 * N / (0.9 * t), "error_metric": wp.SPECS[case]["metric"],
                 "error": err, "metrics": {wp.SPECS[case]["metric"]: err, **metrics}, "options": {}}
 
@@ -86,7 +86,7 @@ def test_table_writer_synthetic():
     t = wp.table_markdown(data, "oscillating_drop")
     rows = [ln for ln in t.splitlines() if ln.startswith("| CSF") or ln.startswith("| DI")]
     assert len(rows) == 4
-    assert "| CSF (basic SPH) | 10 | 400 | 500 | 1 |" in t and "8.00 %" in t and "2.00 %" in t
+    assert "| CSF (basic SPH) | 10 | 400 | 500 | 1 | 0.9 | 0.8 |" in t and "8.00 %" in t and "2.00 %" in t
     di = [ln for ln in rows if ln.startswith("| DI")]
     assert all("—" in ln and "no period" in ln for ln in di)  # NaN shown as missing, not as a number
     assert "nan" not in t.lower()
