@@ -405,7 +405,7 @@ def render_markdown(data, plots: dict) -> str:
         "Work-precision of the validation cases: the error metric of each case against the wall-clock",
         f"time of the run, at {_n_res(data)} resolutions, for the sharp-interface CSF model (\"basic SPH\") and the",
         "Cahn–Hilliard diffuse interface (DI-SPH) on the same axes. Every run goes through",
-        "`psph.validate.run_case` with the case's default options (only the end time is set), so the",
+        "`psph.validate.run_case` with the case's default options (only the end time of the two drops is set), so the",
         "figures follow whatever the model defaults are at the commit below.",
         "",
         "Regenerate everything on this page (tables, plots, `docs/data/workprecision.json`) with one command:",
