@@ -1,3 +1,83 @@
+# 3D bubble formation at a submerged orifice (issue 7): air injected at
+# Q = 100 cm^3/min = 1.667e-6 m^3/s through a 2 mm orifice in a plate at the
+# bottom of a water pool; density ratio 1000, sigma = 0.072 N/m, gravity.
+# The 2-core default: 4 particles across the orifice.  Cluster resolution:
+# configs/bubble_hires.yaml (jobs/).  The 2D variant: configs/bubble2d.yaml.
+#
+#   z = 10.5 mm +---------------------------+  outlet zone (air only, 2 mm): withdraws Q
+#   z = 8.5 mm  |  air headspace            |
+#   z = 7.5 mm  |~~~~~~~~~~~~~~~~~~~~~~~~~~~|  water surface
+#               |  water        ( )         |  bubble on the orifice
+#   z = 0       |=============| |===========|  plate (walls, 3 layers) with the orifice
+#   z = -2 mm   +-------------+-+-----------+  inflow buffer = the orifice's bore (4 layers)
+#               x, y periodic: a square array of orifices 9 mm apart;
+#               the orifice's axis at x = y = 4.5 mm (between lattice rows:
+#               12 lattice points across, 3.0 mm^2 against pi mm^2)
+#
+# Result (measured, 2 ranks on the shared 2-core machine): the bubble grows
+# at Q and has NOT detached by the end time with either surface-tension model
+# (numbers below).  Do not read the run as a validation of the detachment
+# volume: it shows growth at the right rate and the failure mode.
+#
+# Choices and why:
+# - periodic sides, 9 mm (2 bubble diameters): as in bubble2d.yaml, side walls
+#   give CSF a contact line at the free surface that churns the headspace;
+#   9 mm (not wider) for cost.  Water 7.5 mm deep: a detaching bubble is
+#   ~4.5 mm across and ~5-6 mm tall.
+# - dx = 0.5 mm, h = 1.3 dx, Wendland C2: 4 particles across the orifice,
+#   ~9 across a 40 mm^3 bubble; the cost (below) allows no finer spacing on
+#   2 cores.
+# - eos: velocity_scale 0.3, Mach 0.25: c_water = 1.2 m/s, c_air = 38 m/s;
+#   the gas binds the step (acoustic, ~4 us).  The liquid's density varies by
+#   ~4 % over the depth (B = 206 Pa against rho g H = 74 Pa): weakly
+#   compressible, chosen for cost (Mach 0.2 with a 10 mm pool: 37 min ETA).
+# - background pressure 1000 Pa, summation density, artificial viscosity
+#   0.1, a 2 ms smooth start of the inflow and the outlet: as in bubble2d.yaml
+#   (the recipe of bubble_rest and of the 2D run).
+# - interface.model diffuse with contact_angle 30 (angle through the water: a
+#   water-wetted plate, docs/model.md, physics/diffuse.py wall_colour) and
+#   mobility 5e-6 (the automatic one, 7.1e-6, set a Cahn-Hilliard step limit
+#   just under the acoustic one).  Width eps = h = 0.65 mm.
+# - the inflow buffer fills the whole bore of the plate up to its top face
+#   (z = 0): the injected gas enters the pool with C = -1.  With a free
+#   bore of 1 mm above the buffer (first attempt) the wetting bore walls
+#   (C = +1) coloured the gas liquid-like: the gas in the bubble had
+#   median C = +0.7, i.e. the model saw no bubble.
+#
+# Attempts (all this geometry and resolution, 2 ranks; bubbles.csv):
+# - diffuse, 30 deg, bore of 1 mm above the buffer: 21 mm^3 at 13.5 ms,
+#   base radius 1.9 mm on the plate, gas median C = +0.7 (see above); stopped.
+# - csf (--set interface.model=csf; neutral walls, no contact-angle model):
+#   V = 12.8 / 20.6 / 25.4 mm^3 at 9.5 / 13.5 / 17.5 ms (growth at Q),
+#   height 2.5 / 3.33 / 3.22 mm: the bubble stops rising and spreads, base
+#   radius on the plate 1.6 / 1.8 / 2.0 mm at 9 / 14 / 18 ms against the
+#   orifice's 1 mm: a dome on a widening foot, no neck; stopped at 18 ms.
+#   Expected for 90 deg wetting: the line is not pinned, and a quasi-static
+#   bubble with a 90 deg contact line leaves only at ~200 mm^3.
+# - diffuse, 30 deg, the default: @DIRESULT@
+#
+# Why it does not detach here: the contact line is not held at the orifice.
+# CSF has no wetting model; the diffuse wetting works on a scale of eps =
+# 0.65 mm, a third of the bubble's radius at 10 ms (the 3D filament case of
+# docs/validation.md did not thin at R0 = 3 eps either), so the gas keeps a
+# colour well above -1 and the wetting does not keep the foot at 1 mm.  A
+# finer spacing (bubble_hires.yaml: 10 across the orifice, eps = 0.26 mm) is
+# the remedy; 2 cores cannot afford it in 30 minutes.
+#
+# Cost (python -m psph check configs/bubble.yaml): 7,844 particles (6,852
+# fluid, 992 wall), ~8,300 steps to 35 ms, 6.5e7 particle-steps; measured
+# 3.5-4e4 particle-steps/s on 2 ranks with the cores shared: @WALL@.
+# Run it:
+#   mpirun -n 2 python -m psph configs/bubble.yaml
+#   (outputs in runs/bubble: bubbles.csv, detachments.csv, bubble_summary.txt,
+#   bubbles.png, bubble_last.png, snap_*.h5, particles.xdmf)
+#   --set interface.model=csf            the CSF model (neutral walls)
+#   --set time.end=0.06                  longer (about 1 min of wall time per ms)
+#   --set params.Q=3.333e-6              another flow rate
+#
+# References (VALIDATION.md): Davidson & Schueler V = 1.378 Q^1.2 g^-0.6 =
+# 40.8 mm^3 (d_eq 4.27 mm, V/Q = 24.5 ms); Tate V = pi d_o sigma / (rho g) =
+# 46.2 mm^3 (d_o = 2 mm, V/Q = 27.7 ms).
 name: bubble
 dim: 3
 params:
@@ -7,7 +87,7 @@ params:
   Q: 1.667e-6         # air flow rate [m^3/s] (100 cm^3/min)
   D: 0.002            # orifice diameter [m]
 domain:
-  lo: [0.0, 0.0, -0.003]
+  lo: [0.0, 0.0, -0.002]
   hi: [0.009, 0.009, 0.0105]
   periodic: [true, true, false]
 resolution:
@@ -43,7 +123,7 @@ walls:
   - shape: {difference: [{box: {lo: [-0.01, -0.01, -0.01], hi: [0.02, 0.02, 0.0]}},
                          {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.001, axis: 2, lo: -0.01, hi: 0.001}}]}
 inflow:
-  - shape: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.001, axis: 2, lo: -0.003, hi: -0.001}}
+  - shape: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.001, axis: 2, lo: -0.002, hi: 0.0}}
     direction: z+
     phase: air
     flow_rate: Q

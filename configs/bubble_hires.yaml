@@ -12,19 +12,20 @@
 #   z = 15 mm  |~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~|  water surface
 #              |  water                         |
 #   z = 0      |===============| |==============|  plate (walls) with the orifice
-#   z = -2 mm  +---------------+-+--------------+  inflow buffer (1 mm) in the tube
+#   z = -1 mm  +---------------+-+--------------+  inflow buffer = the orifice's bore (5 layers)
 #   x, y periodic: a square array of orifices 12 mm apart
 #
-# Cost (python -m psph check configs/bubble_hires.yaml): ~3.7e5 particles,
-# ~2.2e5 steps to 0.15 s, ~8e10 particle-steps: ~4 h on 64 cores at 1e5
-# particle-steps/s per core.  Not run here (no cluster).  Run it with the
-# batch scripts, which checkpoint before the time limit and resubmit with
+# Cost (python -m psph check configs/bubble_hires.yaml): 335,184 particles
+# (324,400 fluid), ~2.2e5 steps to 0.15 s, 7.4e10 particle-steps: ~6.4 h on
+# 32 cores at 1e5 particle-steps/s per core (two 4-hour jobs).  Not run here
+# (no cluster): its result is not known.  Run it with the
+# batch scripts (32 ranks), which checkpoint before the time limit and resubmit with
 # --restart latest (jobs/README.md):
 #   sbatch jobs/slurm.sh                  (PSPH_CONFIG defaults to this file)
 #   qsub jobs/pbs.sh
 # or by hand: mpirun -n 64 python -m psph configs/bubble_hires.yaml --walltime 3h55m
 #             mpirun -n 64 python -m psph configs/bubble_hires.yaml --restart latest
-# Slabs are cut along z (the longest axis, 20 mm): at most ~35 ranks
+# Slabs are cut along z (the longest axis, 19 mm): at most ~33 ranks
 # (slab width >= the interaction radius, 0.57 mm); for more ranks set
 # parallel.axis or a taller pool.
 name: bubble_hires
@@ -35,7 +36,7 @@ params:
   H: 0.015            # water depth above the plate [m]
   Q: 1.667e-6         # air flow rate [m^3/s] (100 cm^3/min)
 domain:
-  lo: [0.0, 0.0, -0.002]
+  lo: [0.0, 0.0, -0.001]
   hi: [0.012, 0.012, 0.018]
   periodic: [true, true, false]
 resolution:
@@ -70,7 +71,7 @@ walls:
   - shape: {difference: [{box: {lo: [-0.01, -0.01, -0.01], hi: [0.022, 0.022, 0.0]}},
                          {cylinder: {center: [0.006, 0.006, 0.0], radius: 0.001, axis: 2, lo: -0.01, hi: 0.001}}]}
 inflow:
-  - shape: {cylinder: {center: [0.006, 0.006, 0.0], radius: 0.001, axis: 2, lo: -0.002, hi: -0.001}}
+  - shape: {cylinder: {center: [0.006, 0.006, 0.0], radius: 0.001, axis: 2, lo: -0.001, hi: 0.0}}
     direction: z+
     phase: air
     flow_rate: Q
