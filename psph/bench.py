@@ -15,6 +15,7 @@ Two-phase cases (the static drop of psph.validate.two_phase, 224 x 224 =
 50,176 particles, 112 particles per drop diameter, cubic spline h = 1.5 dx):
     2d_csf   sharp-interface CSF (stress form)
     2d_di    Cahn-Hilliard diffuse interface (stress form, Brookshaw Laplacian)
+    2d_di_sub  the same with time.cahn_hilliard: subcycled (its auto mobility: CH sub-steps)
 When both run, the DI / CSF step-cost ratio is printed (issue 8: <= 1.5).
 """
 from __future__ import annotations
@@ -34,6 +35,7 @@ CASES = {
     "3d200": {"dim": 3, "n": 59},
     "2d_csf": {"dim": 2, "n": 224, "model": "csf"},
     "2d_di": {"dim": 2, "n": 224, "model": "diffuse"},
+    "2d_di_sub": {"dim": 2, "n": 224, "model": "diffuse", "opts": {"cahn_hilliard": "subcycled"}},
 }
 
 
@@ -42,7 +44,7 @@ def case_config(name: str) -> dict:
     if "model" in c:
         from .validate.two_phase import CASES as TWO_PHASE
 
-        raw = TWO_PHASE["static_drop"].build(c["n"] // 2, {"model": c["model"], "end": 1e9})
+        raw = TWO_PHASE["static_drop"].build(c["n"] // 2, {"model": c["model"], "end": 1e9, **c.get("opts", {})})
         raw["name"] = f"bench_{name}"
         return raw
     n, dim = c["n"], c["dim"]
@@ -247,16 +249,19 @@ def main(argv=None) -> int:
                   f"(fields {r['field_bytes_per_particle']} B); halo {100 * r['comm_fraction']:.1f}% of step time; "
                   f"split: {split}", flush=True)
     first = {r["case"]: r for r in reversed(results) if not r.get("cold")}
-    if "2d_csf" in first and "2d_di" in first and first["2d_csf"]["ranks"] == first["2d_di"]["ranks"]:
-        di, cs = first["2d_di"], first["2d_csf"]
+    for name in ("2d_di", "2d_di_sub"):
+        if "2d_csf" not in first or name not in first or first["2d_csf"]["ranks"] != first[name]["ranks"]:
+            continue
+        di, cs = first[name], first["2d_csf"]
         ratio = (di["wall_time_s"] / di["steps"]) / (cs["wall_time_s"] / cs["steps"])
-        print(f"two-phase step cost, {di['ranks']} rank(s): DI / CSF = {ratio:.2f} "
+        print(f"two-phase step cost, {di['ranks']} rank(s): {name} / 2d_csf = {ratio:.2f} "
               f"(DI {di['wall_time_s'] / di['steps'] * 1e3:.1f} ms/step: "
               + ", ".join(f"{n} {1e3 * v / di['steps']:.1f}" for n, v in di["time_split_s"].items())
               + f"; CSF {cs['wall_time_s'] / cs['steps'] * 1e3:.1f} ms/step: "
               + ", ".join(f"{n} {1e3 * v / cs['steps']:.1f}" for n, v in cs["time_split_s"].items()) + ")",
               flush=True)
-        results.append({"case": "di_over_csf", "ranks": di["ranks"], "step_cost_ratio": ratio})
+        results.append({"case": "di_over_csf" if name == "2d_di" else "di_sub_over_csf", "ranks": di["ranks"],
+                        "step_cost_ratio": ratio})
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(results, fh, indent=2)

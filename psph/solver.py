@@ -65,6 +65,9 @@ class Solver:
         self._wbuf = np.empty(0)
         self._fbuf = np.empty(0)
         self._qbuf = np.empty((0, 3, 3))
+        self._abuf = np.empty(0)  # pair weights of the sub-cycled Cahn-Hilliard step
+        self._bbuf = np.empty(0)
+        self._jbuf = np.empty(0, dtype=np.int64)
         self.refresh_state = list(self.STATE_REFRESH)
         if model.density_method == "continuity":
             self.refresh_state.append("rho")
@@ -307,7 +310,7 @@ class Solver:
         lam = self.comm.max(m.lattice_lambda)
         dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
         steps = int(math.ceil(interface_times * m.interface_time / dt))
-        self._cahn_hilliard_loop(P, w, f, steps, dt, lam, adapt=True)
+        self._relax_loop(P, w, f, steps, dt, lam)
         P.clear_ghosts()
         return steps
 
@@ -318,26 +321,53 @@ class Solver:
         corrector's midpoint positions, its kernel values and volumes: particles
         frozen, as the midpoint rule evaluates the rate there).  Advection of C is the
         particles' motion itself; the split only moves the diffusion off the
-        hydrodynamic step.  Returns the number of sub-steps."""
+        hydrodynamic step.  The pair weights of both Laplacians are computed once
+        (diffuse.laplacian_weights); each sub-step is then two sparse products with
+        a halo refresh after each.  Returns the number of sub-steps."""
         from .physics import diffuse
 
         m = self.model
         A = P.arrays
         n_real = P.n_real
+        t0 = time.perf_counter()
         A["C"][:n_real] = C_start
         self.halo.refresh(P, ["C"])
         w, f = self.pair_values()
-        lam = self.comm.max(max(self.ch_lambda, m.lattice_lambda))
+        npair = self.nbr.shape[0]
+        if self._abuf.shape[0] < npair:
+            self._abuf = np.empty(int(npair * 1.2) + 16)
+            self._bbuf = np.empty(int(npair * 1.2) + 16)
+            self._jbuf = np.empty(int(npair * 1.2) + 16, dtype=self.nbr.dtype)
+        off = np.empty(n_real + 1, dtype=self.offsets.dtype)
+        lam = diffuse.laplacian_weights(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["vol"], m.kid,
+                                        m.h, m.dim, m.laplacian, off, self._jbuf, self._abuf, self._bbuf)
+        nz = int(off[n_real])
+        jj, wa, wb = self._jbuf[:nz], self._abuf[:nz], self._bbuf[:nz]
+        lam = self.comm.max(max(lam, m.lattice_lambda))
         dt_ch = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, m.ch_factor)
         steps = max(1, int(math.ceil(dt / dt_ch * (1.0 - 1e-12))))
-        self._cahn_hilliard_loop(P, w, f, steps, dt / steps, lam, adapt=False)
+        h = dt / steps
+        lap = np.empty(n_real)
+        dC = np.empty(n_real)
+        fl_r = A["kind"][:n_real] == 0
+        for _ in range(steps):
+            if self.has_walls:
+                diffuse.wall_colour(n_real, self.offsets, self.nbr, w, A["x"], A["kind"], A["C"], m.cos_theta,
+                                    m.eps, m.dim, A["C"])
+                self.halo.refresh(P, ["C"])
+            diffuse.weighted_laplacian(n_real, off, jj, A["kind"], A["C"], wa, 1.0, lap)
+            diffuse.chemical_potential(n_real, A["kind"], A["C"], lap, m.beta, m.kappa, A["phi"])
+            self.halo.refresh(P, ["phi"])
+            diffuse.weighted_laplacian(n_real, off, jj, A["kind"], A["phi"], wb, m.mobility, dC)
+            A["C"][:n_real][fl_r] += h * dC[fl_r]
+            self.halo.refresh(P, ["C"])
+        self.timers.add("cahn_hilliard", time.perf_counter() - t0)
         return steps
 
-    def _cahn_hilliard_loop(self, P: Particles, w, f, steps: int, dt: float, lam: float, adapt: bool) -> None:
+    def _relax_loop(self, P: Particles, w, f, steps: int, dt: float, lam: float) -> None:
         """`steps` forward-Euler steps of the Cahn-Hilliard equation alone on frozen
-        particles (wall colour, lap C, phi, transport; C refreshed on ghosts after each).
-        adapt: shorten dt if the Laplacian's Gershgorin radius grows (relaxation of a
-        disordered start); else the caller's dt is kept (the geometry is fixed)."""
+        particles (wall colour, lap C, phi, transport; C refreshed on ghosts after each);
+        dt shortens if the Laplacian's Gershgorin radius grows (a disordered start)."""
         from .physics import diffuse
 
         m = self.model
@@ -347,7 +377,6 @@ class Solver:
         dC = np.empty(n_real)
         fl_r = A["kind"][:n_real] == 0
         has_walls = self.has_walls
-        t0 = time.perf_counter()
         for _ in range(steps):
             if has_walls:
                 diffuse.wall_colour(n_real, self.offsets, self.nbr, w, A["x"], A["kind"], A["C"], m.cos_theta,
@@ -361,9 +390,7 @@ class Solver:
                                         m.kid, m.h, m.dim, m.laplacian, m.mobility, dC)
             A["C"][:n_real][fl_r] += dt * dC[fl_r]
             self.halo.refresh(P, ["C"])
-            if adapt:
-                lam_now = self.comm.max(lam_now)  # (collective on every rank, every step)
-                if lam_now > lam:  # (disordered start) stay inside the stability bound
-                    lam = lam_now
-                    dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
-        self.timers.add("cahn_hilliard", time.perf_counter() - t0)
+            lam_now = self.comm.max(lam_now)  # (collective on every rank, every step)
+            if lam_now > lam:  # (disordered start) stay inside the stability bound
+                lam = lam_now
+                dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)

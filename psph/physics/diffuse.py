@@ -184,6 +184,62 @@ def transport(n_query, offsets, nbr, f, x, kind, phi, vol, kid, h, dim, form, M,
 
 
 @njit(cache=True, fastmath=False)
+def laplacian_weights(n_query, offsets, nbr, f, x, kind, vol, kid, h, dim, form, off_out, nbr_out, a_out, b_out):
+    """The pairs and weights of the two Laplacians of the Cahn-Hilliard step on frozen
+    particles, compacted to the fluid particles' pairs inside the kernel support (the
+    sub-cycled step reuses them for all its sub-steps; the neighbour list also holds
+    the skin's pairs, which carry no weight):
+    a_k = V_j g_ij, lap C as colour_derivatives (walls included with their colour);
+    b_k = (V_i + V_j)/2 g_ij, the transport's symmetric weight (0 for a wall j).
+    off_out (n_query + 1) and nbr_out index them like offsets / nbr.  Returns the
+    largest Gershgorin radius sum_k |b_k| (as transport does)."""
+    eta2 = ETA2_FACTOR * h * h
+    lam = 0.0
+    n = 0
+    off_out[0] = 0
+    for i in range(n_query):
+        if kind[i] == 0:
+            vi = vol[i]
+            rad = 0.0
+            for k in range(offsets[i], offsets[i + 1]):
+                fk = f[k]
+                if fk == 0.0:
+                    continue
+                j = nbr[k]
+                x0 = x[i, 0] - x[j, 0]
+                x1 = x[i, 1] - x[j, 1] if dim > 1 else 0.0
+                x2 = x[i, 2] - x[j, 2] if dim > 2 else 0.0
+                g = _pair_weight(form, kid, x0 * x0 + x1 * x1 + x2 * x2, fk, h, dim, eta2)
+                nbr_out[n] = j
+                a_out[n] = vol[j] * g
+                if kind[j] == 0:
+                    gv = 0.5 * (vi + vol[j]) * g
+                    b_out[n] = gv
+                    rad += abs(gv)
+                else:
+                    b_out[n] = 0.0
+                n += 1
+            if rad > lam:
+                lam = rad
+        off_out[i + 1] = n
+    return lam
+
+
+@njit(cache=True, fastmath=False)
+def weighted_laplacian(n_query, offsets, nbr, kind, u, wts, scale, out):
+    """out_i = scale sum_k wts_k (u_j - u_i) for the fluid particles i < n_query (0 for walls)."""
+    for i in range(n_query):
+        if kind[i] != 0:
+            out[i] = 0.0
+            continue
+        ui = u[i]
+        acc = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            acc += wts[k] * (u[nbr[k]] - ui)
+        out[i] = scale * acc
+
+
+@njit(cache=True, fastmath=False)
 def force_and_transport(n_query, offsets, nbr, f, x, kind, m, q, C, phi, rho, vol, kid, h, dim, form,
                         stress, M, a_out, dC_out):
     """The capillary force (stress: Eq. (4) with q = V^2 Pi from csf.volume_stress with

@@ -231,8 +231,9 @@ def test_cahn_hilliard_time_step_limit(comm):
 def test_subcycled_cahn_hilliard(comm):
     """time.cahn_hilliard: subcycled.  At 10x the auto mobility the hydrodynamic step
     stays at the acoustic limit and C takes the sub-steps the coupled scheme would
-    have taken as whole steps; sum C is conserved and C stays bounded.  At the auto
-    mobility (one sub-step per step) it follows the coupled scheme closely."""
+    have taken as whole steps; sum C is conserved and C stays bounded.  At the coupled
+    auto mobility (one sub-step per step) it follows the coupled scheme closely.  The
+    subcycled auto mobility sets the interface time to the capillary time at the scale eps."""
     raw = _drop_raw(relax_time=1.0)
     m = build_model(validate(raw))
     raw["interface"]["mobility"] = 10 * m.mobility
@@ -251,11 +252,17 @@ def test_subcycled_cahn_hilliard(comm):
     C = sim.P.real("C")[sim.P.real("kind") == 0]
     assert abs(float(C.sum()) - c0) < 1e-10 * max(abs(c0), 1.0)
     assert np.abs(C).max() < 1.2
-    # one sub-step per step at the auto mobility: close to the coupled scheme
+    raw_auto = _drop_raw()
+    raw_auto["time"]["cahn_hilliard"] = "subcycled"
+    ma = build_model(validate(raw_auto))
+    assert ma.mobility_auto
+    assert ma.interface_time == pytest.approx(math.sqrt(ma.rho_mean * ma.eps ** 3 / ma.sigma), rel=1e-12)
+    # one sub-step per step at the coupled auto mobility: close to the coupled scheme
     states = {}
     for mode in ("coupled", "subcycled"):
         r = _drop_raw(relax_time=1.0)
         r["time"]["cahn_hilliard"] = mode
+        r["interface"]["mobility"] = m.mobility  # (the coupled auto value for both)
         s = Simulation(validate(r), comm)
         for _ in range(20):
             s.advance(1.0)
