@@ -346,7 +346,8 @@ def plot_case(data, case, path) -> bool:
                     label=f"{label} (no {spec.get('metric', 'error')}: nothing to plot)")
             continue
         plotted += 1
-        ax.plot([r["wall_time_s"] for r in ok], [r["error"] for r in ok], marker=marker, color=color, label=label)
+        ax.plot([r["wall_time_s"] for r in ok], [r["error"] for r in ok], marker=marker, color=color,
+                label=label if model is not None else f"{label}: CSF / DI not applicable")
         odd = [r for r in ok if _suspect(r)]
         if odd:
             ax.plot([r["wall_time_s"] for r in odd], [r["error"] for r in odd], marker=marker, color=color,
