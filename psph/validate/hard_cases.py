@@ -107,7 +107,7 @@ def _bubble_build(N, opts):
         "interface": itf,
         "fluid": [{"shape": {"difference": [{"all": True}, shape]}, "phase": "water"},
                   {"shape": shape, "phase": "air"}],
-        "time": {"end": 1.0, "max_steps": int(opts.get("steps", 20000))},
+        "time": {"end": 1.0, "max_steps": int(opts.get("steps", 20000)), **_time_opts(opts)},
     }
 
 
@@ -165,6 +165,11 @@ def _viscous_measure(sim, history, opts):
 FIL_R0 = 0.1
 
 
+def _time_opts(opts):
+    """time.cahn_hilliard from --opt cahn_hilliard=coupled|subcycled (diffuse)."""
+    return {"cahn_hilliard": opts["cahn_hilliard"]} if "cahn_hilliard" in opts else {}
+
+
 def _filament_build(N, opts):
     """N: particles across the thread diameter."""
     R0 = FIL_R0
@@ -200,7 +205,7 @@ def _filament_build(N, opts):
         "interface": itf,
         "fluid": [{"shape": {"difference": [{"all": True}, shape]}, "phase": "ambient", "velocity": vout},
                   {"shape": shape, "phase": "drop", "velocity": vin}],
-        "time": {"end": float(opts.get("end", 12.0 * math.sqrt(rho * R0 ** 3 / sigma)))},
+        "time": {"end": float(opts.get("end", 12.0 * math.sqrt(rho * R0 ** 3 / sigma))), **_time_opts(opts)},
     }
 
 
