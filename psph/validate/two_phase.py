@@ -18,14 +18,17 @@ R = 0.3 / sqrt(pi) = 0.1693, dp = sigma / R = 5.91 (VALIDATION.md): nu = 0.2,
 h = 1.3 dx, N particles across the square's side (N = 24: dx = 0.0125).
 
 oscillating_drop (2D): the velocity-started drop of Morris (2000): R = 0.2,
-rho = 1, nu = 0.05, sigma = 1, u = V0 (x/r0)(1 - y^2/(r0 r)) e^{-r/r0},
-v = -V0 (y/r0)(1 - x^2/(r0 r)) e^{-r/r0}, V0 = 10, r0 = 0.05, equal
-densities: Lamb's n = 2 period T = 2 pi sqrt(R^3 (rho_d + rho_o) / (6 sigma))
-= 0.3245.  oscillating_drop_3d: R = 0.2 in a periodic box of side 0.8, started
+rho = 1, sigma = 1, u = V0 (x/r0)(1 - y^2/(r0 r)) e^{-r/r0},
+v = -V0 (y/r0)(1 - x^2/(r0 r)) e^{-r/r0}, r0 = 0.05, equal densities: Lamb's
+n = 2 period T = 2 pi sqrt(R^3 (rho_d + rho_o) / (6 sigma)) = 0.3245.  Defaults
+nu = 0.01, V0 = 5, p_b = 0.25 sigma / h (Morris: nu = 0.05, V0 = 10; why: at
+OSC_NU below); `--opt nu=0.05 --opt V0=10 --opt pb_factor=1` is Morris's case.
+oscillating_drop_3d: R = 0.2 in a periodic box of side 0.8, started
 with the n = 2 potential flow (inside Phi = A (x^2 - y^2), outside the
 matching decaying harmonic), T = 2 pi sqrt(R^3 (3 rho_d + 2 rho_o) / (24 sigma)).
-The period is measured from the zero crossings of I_xx - I_yy (second moments
-of the drop's particles), the damping rate from its successive extrema.
+The period and damping rate come from a damped-sinusoid fit (with an offset) of
+I_xx - I_yy (second moments of the drop: its phase for csf, the colour for
+diffuse) from its first extremum on; the zero-crossing period is reported too.
 
 Options: model (csf | diffuse), form (csf: stress | curvature; diffuse:
 stress | potential), kernel, h_factor, end, background_pressure (default
@@ -122,15 +125,26 @@ def _osc_period_3d(R=OSC_R, sigma=1.0, rho_d=1.0, rho_o=1.0, n=2):
     return 2 * math.pi / math.sqrt(n * (n - 1) * (n + 1) * (n + 2) * sigma / (R ** 3 * ((n + 1) * rho_d + n * rho_o)))
 
 
+# Oscillating drop defaults (the period is compared with Lamb's inviscid value): Morris's
+# nu = 0.05 damps the n = 2 mode at about 0.4 of its frequency, and viscosity then
+# lengthens the period by ~10 % (a boundary-layer correction of order sqrt(nu / omega) / R),
+# so no correct code meets 3 % of Lamb there; nu = 0.01 keeps that below ~1 %.  V0 = 5
+# (Morris: 10) halves the amplitude (~10 % deformation).  p_b = 0.25 sigma / h: at
+# sigma / h the background pressure damps the oscillation (CSF, N = 20: damping 5.5 / s,
+# period -7 %; at 0.25: 2.7 / s, +2 %), docs/validation.md.
+OSC_NU, OSC_V0, OSC_PB = 0.01, 5.0, 0.25
+
+
 def _osc_build(N, opts):
     """Morris (2000) velocity-started drop; the same field inside and outside."""
-    V0, r0 = float(opts.get("V0", 10.0)), 0.05
+    V0, r0 = float(opts.get("V0", OSC_V0)), 0.05
+    opts = {"pb_factor": OSC_PB, **opts}
     e = f"exp(-hypot(x, y) / {r0})"
     r = "maximum(hypot(x, y), 1e-300)"  # (a lattice particle may sit at the centre: u = 0 there)
     vel = [f"{V0} * (x / {r0}) * (1 - y**2 / ({r0} * {r})) * {e}",
            f"-{V0} * (y / {r0}) * (1 - x**2 / ({r0} * {r})) * {e}"]
     return _drop_config("oscillating_drop", N, opts, {"circle": {"center": [0.0, 0.0], "radius": OSC_R}},
-                        2.0 * OSC_R / N, float(opts.get("nu", 0.05)), 1.5, 3.0 * _osc_period_2d(), None, centred=True,
+                        2.0 * OSC_R / N, float(opts.get("nu", OSC_NU)), 1.5, 3.0 * _osc_period_2d(), None, centred=True,
                         drop_velocity=vel, ambient_velocity=vel)
 
 
@@ -139,6 +153,7 @@ def _osc3d_build(N, opts):
     with B = -(2/3) A R^5 (continuous normal velocity at r = R).  A sets an initial
     deformation rate 2 A R ~ amp omega R (amp = 0.05 by default)."""
     R = OSC_R
+    opts = {"pb_factor": OSC_PB, **opts}
     omega = 2 * math.pi / _osc_period_3d()
     A = 0.5 * float(opts.get("amplitude", 0.05)) * omega
     B = -2.0 / 3.0 * A * R ** 5
@@ -149,7 +164,8 @@ def _osc3d_build(N, opts):
                f"{B} * (-2 * y / {rr}**5 - 5 * {q} * y / {rr}**7)",
                f"{B} * (-5 * {q} * z / {rr}**7)"]
     return _drop_config("oscillating_drop_3d", N, opts, {"sphere": {"center": [0.0, 0.0, 0.0], "radius": R}},
-                        2.0 * R / N, 0.05, 1.5, 2.0 * _osc_period_3d(), None, dim=3, side=0.8, centred=True,
+                        2.0 * R / N, float(opts.get("nu", OSC_NU)), 1.5, 2.0 * _osc_period_3d(), None, dim=3,
+                        side=0.8, centred=True,
                         drop_velocity=inside, ambient_velocity=outside)
 
 
@@ -435,7 +451,8 @@ CASES = {
     "oscillating_drop": Case(
         "oscillating_drop", "2D velocity-started drop (Morris 2000), R = 0.2: Lamb n = 2 period 0.3245",
         (20, 40, 80), 20, _osc_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_2d()),
-        {"R": OSC_R, **_REF_DROP, "V0": 10.0, "r0": 0.05, "period": _osc_period_2d(),
+        {"R": OSC_R, **_REF_DROP, "nu": OSC_NU, "V0": OSC_V0, "r0": 0.05, "pb_factor": OSC_PB,
+         "period": _osc_period_2d(),
          "solution": "omega^2 = (n^3 - n) sigma / (R^3 (rho_d + rho_o)), n = 2"},
         observe_every=5, observe=_observe, error_metric="period_error"),
     "oscillating_drop_3d": Case(

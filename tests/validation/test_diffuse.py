@@ -274,6 +274,22 @@ def test_subcycled_cahn_hilliard(comm):
     assert dC < 0.02 and dv < 0.1 * vmax, (dC, dv, vmax)
 
 
+def test_oscillating_drop_diffuse_oscillates(comm):
+    """The velocity-started drop (oscillating_drop, low viscosity nu = 0.01, V0 = 5) with
+    the sub-cycled Cahn-Hilliard step oscillates: at least three zero crossings of
+    I_xx - I_yy in two Lamb periods, a damped-sinusoid fit that describes the signal, a
+    period that approaches Lamb's from above as eps / R falls (the full figures at 20
+    and 40 per diameter are in docs/validation.md).  Measured at N = 16 (eps / R = 0.19):
+    3 crossings, period +27 %, damping 5.4 / s, fit residual 0.011; sum C to round-off."""
+    r = run_case("oscillating_drop", 16, comm, {"model": "diffuse", "cahn_hilliard": "subcycled", "end": 0.65})
+    m = r["metrics"]
+    assert m["n_zero_crossings"] >= 3, m
+    assert m["fit_residual"] < 0.05, m
+    assert 0.0 < m["period_error"] < 0.35, m  # coarse: eps / R = 0.19 lengthens the period
+    assert 0.0 < m["damping_rate_fit"] < 10.0, m
+    assert m["colour_sum_drift"] < 1e-10, m
+
+
 @pytest.mark.parametrize("change, key", [
     (lambda r: r["interface"].update(form="curvature"), "interface.form"),
     (lambda r: r["interface"].update(width=1e-6), "interface.width"),
