@@ -3,7 +3,7 @@
 
 name: psph-run   # [-] run name, used for the default output folder
 dim:   # [required] [-] number of space dimensions (2 or 3) (one of: 2, 3)
-params: {}   # [-] user constants usable in expressions (a mapping name -> number)
+params: {}   # [-] user constants usable in expressions (a mapping name -> number, or a string: an expression of the params above it); any numeric key may be given as an expression of params, e.g. mu: "sigma*Ca/(G*a)"
 domain:   # the box; wall layers are added outside it
   lo:   # [required] [m] lower corner of the fluid box
   hi:   # [required] [m] upper corner of the fluid box
@@ -86,6 +86,7 @@ time:   # time stepping (explicit midpoint predictor-corrector)
   force_factor: 0.25   # [-] dt <= f sqrt(h / |a|) (> 0; <= 1)
   dt_max: null   # [s] upper bound on dt (> 0; may be null)
   cahn_hilliard_factor: 0.5   # [-] interface.model diffuse: safety factor of the explicit Cahn-Hilliard limit (1: the stability bound) (> 0; <= 1)
+  cahn_hilliard: coupled   # [-] interface.model diffuse: coupled: C is integrated with the state and the explicit Cahn-Hilliard limit is one of the time-step limits; subcycled: the hydrodynamic step ignores that limit and C takes as many explicit Cahn-Hilliard sub-steps per step as it needs (particles frozen at the corrector's positions): a large mobility without small steps (one of: coupled, subcycled)
   max_steps: null   # [-] stop after this many steps (whole run) (>= 0; may be null)
 output:   # snapshots, checkpoints and logs
   dir: null   # [-] output folder; null: runs/<name> (may be null)
@@ -110,3 +111,15 @@ diagnostics:   # optional run-time diagnostics (off unless enabled)
     min_particles: 3   # [-] components with fewer particles are ignored (>= 1)
     every: null   # [s] simulated time between samples; null: output.snapshot_every / 10 (> 0; may be null)
     plot: true   # [-] write bubbles.png and a picture of the gas at each detachment (matplotlib; skipped with a message when it is missing)
+  drop:   # drop diagnostics (psph/diagnostics/drops.py): drops.csv, drops.png in the output folder
+    enabled: false   # [-] monitor a drop: volume, centroid, velocity, shape (semi-axes, Taylor deformation D, orientation), connected components
+    phase: null   # [-] the drop phase (interface.model diffuse: the particles whose C has its sign); null: the phase that is not the first fluid block's (may be null)
+    every: null   # [s] simulated time between samples; null: output.snapshot_every / 10 (> 0; may be null)
+    flow_axis: 0   # [-] the flow direction (0 x, 1 y, 2 z): the angle is measured from it (>= 0; <= 2)
+    gradient_axis: 1   # [-] the velocity-gradient direction: the angle is measured towards it, in the flow-gradient plane (>= 0; <= 2)
+    link: 1.5   # [dx] particles closer than link * dx belong to one component (breakup count) (> 0)
+    min_particles: 3   # [-] components with fewer particles are not counted (>= 1)
+    reference_D: null   # [-] reference deformation for the summary (number or expression of params) (may be null)
+    reference_angle: null   # [deg] reference orientation for the summary (number or expression of params) (may be null)
+    reference_velocity: null   # [m/s] reference drop velocity along flow_axis for the summary (number or expression of params) (may be null)
+    plot: true   # [-] write drops.png (matplotlib; skipped with a message when missing)

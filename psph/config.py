@@ -146,7 +146,7 @@ def _num(ctx, path, v, kind):
             try:
                 v = float(v) if kind == "float" else int(v)
             except ValueError:
-                raise ctx.error(path, f"expected a number, got {v!r}") from None
+                v = _param_expression(ctx, path, v)  # an expression of params, e.g. "mu*G*a/Ca"
         else:
             raise ctx.error(path, f"expected a number, got {type(v).__name__} {v!r}")
     if kind == "int":
@@ -159,6 +159,39 @@ def _num(ctx, path, v, kind):
     if not math.isfinite(v):
         raise ctx.error(path, f"must be finite, got {v!r}")
     return v
+
+
+def _param_expression(ctx, path, text: str) -> float:
+    """A numeric key given as an expression of `params` (no coordinates): its value."""
+    import ast
+
+    from .expressions import COORDS, CONSTANTS, FUNCTIONS, compile_expression
+
+    params = getattr(ctx, "params", None) or {}
+    try:
+        code = compile_expression(text, params)
+    except ValueError as e:
+        raise ctx.error(path, f"expected a number or an expression of params: {e}") from None
+    coords = sorted({n.id for n in ast.walk(ast.parse(text, mode="eval"))
+                     if isinstance(n, ast.Name) and n.id in COORDS and n.id not in params})
+    if coords:
+        raise ctx.error(path, f"expression {text!r} uses the coordinate(s) {', '.join(coords)}: only params, "
+                              f"numbers and constants are allowed here")
+    try:
+        val = eval(code, {"__builtins__": {}}, {**FUNCTIONS, **CONSTANTS, **params})  # noqa: S307 - AST checked
+        return float(val)
+    except (ArithmeticError, TypeError, ValueError) as e:
+        raise ctx.error(path, f"cannot evaluate {text!r}: {e}") from None
+
+
+def _resolve_params(ctx, params):
+    """params in order; a string is an expression of the params above it (and numbers)."""
+    if not isinstance(params, dict):
+        return params
+    ctx.params = {}
+    for k, v in params.items():
+        ctx.params[k] = _param_expression(ctx, ("params", k), v) if isinstance(v, str) else v
+    return dict(ctx.params)
 
 
 def _bounds(ctx, path, key: Key, v):
@@ -357,6 +390,8 @@ def validate(raw: dict, source: str | None = None, lines: dict | None = None) ->
         if "dim" not in raw:
             raise ctx.error(("dim",), "is required (2 or 3)")
         raise ctx.error(("dim",), f"must be 2 or 3, got {dim!r}")
+    if "params" in raw:  # derived params (strings) become numbers; numeric keys may use them
+        raw = {**raw, "params": _resolve_params(ctx, raw["params"])}
     cfg = _check(ctx, (), SCHEMA, raw, dim)
     physical_checks(cfg, ctx)
     return cfg

@@ -177,6 +177,12 @@ class Runner:
 
             self.bubbles = BubbleMonitor(cfg, self.sim, self.out,
                                          restart_state=self._restart_meta.get("bubbles") if self.restart else None)
+        self.drop = None  # drop diagnostics (psph/diagnostics/drops.py), only when enabled
+        if cfg["diagnostics"]["drop"]["enabled"]:
+            from .diagnostics.drops import DropMonitor
+
+            self.drop = DropMonitor(cfg, self.sim, self.out,
+                                    restart_state=self._restart_meta.get("drop") if self.restart else None)
         self.last_ckpt_wall = time.perf_counter()
         m = self.sim.model
         self.log.info(f"psph {__version__}: {self.sim.n_global()} particles "
@@ -224,6 +230,8 @@ class Runner:
                 "config": dump(self.cfg)}
         if self.bubbles is not None:
             meta["bubbles"] = self.bubbles.state_dict()
+        if self.drop is not None:
+            meta["drop"] = self.drop.state_dict()
         path = write_checkpoint(self.comm, self.ckpt_dir, self.sim.step, self.sim.P, meta,
                                 keep=self.cfg["output"]["keep_checkpoints"])
         self.last_ckpt_wall = time.perf_counter()
@@ -241,6 +249,8 @@ class Runner:
             self.next_snapshot += self.every
         if self.bubbles is not None:
             self.bubbles.maybe_sample(sim)
+        if self.drop is not None:
+            self.drop.maybe_sample(sim)
         n = sim.n_global()
         steps_left_est = None
         prog = Progress(comm.rank, sim.t, self.t_end, n, every_steps=cfg["output"]["log_every"])
@@ -258,6 +268,8 @@ class Runner:
                 prog.update(sim.step, sim.t, sim.dt, sim.integrator.last_limit, sim.P.n_real * comm.size)
                 if self.bubbles is not None:
                     self.bubbles.maybe_sample(sim)
+                if self.drop is not None:
+                    self.drop.maybe_sample(sim)
                 snap_written = False
                 if sim.t >= self.next_snapshot * (1 - 1e-12):
                     self.snapshot()
@@ -283,6 +295,8 @@ class Runner:
                                      f"continue with --restart latest")
                     if self.bubbles is not None:
                         self.bubbles.finish()
+                    if self.drop is not None:
+                        self.drop.finish()
                     return EXIT_CHECKPOINTED
         finally:
             prog.close()
@@ -293,6 +307,8 @@ class Runner:
         self.report()
         if self.bubbles is not None:
             self.bubbles.finish()
+        if self.drop is not None:
+            self.drop.finish()
         return code
 
     def report(self) -> None:

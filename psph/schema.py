@@ -118,12 +118,44 @@ BUBBLES = Section(
         "detachments.csv, PNG plots in the output folder",
 )
 
+# ---- drop diagnostics (psph/diagnostics/drops.py)
+DROP = Section(
+    {
+        "enabled": Key("bool", default=False, doc="monitor a drop: volume, centroid, velocity, shape (semi-axes, "
+                                                  "Taylor deformation D, orientation), connected components"),
+        "phase": Key("str", default=None, nullable=True,
+                     doc="the drop phase (interface.model diffuse: the particles whose C has its sign); null: the "
+                         "phase that is not the first fluid block's"),
+        "every": Key("float", default=None, nullable=True, gt=0, unit="s",
+                     doc="simulated time between samples; null: output.snapshot_every / 10"),
+        "flow_axis": Key("int", default=0, min=0, max=2, doc="the flow direction (0 x, 1 y, 2 z): the angle is "
+                                                             "measured from it"),
+        "gradient_axis": Key("int", default=1, min=0, max=2,
+                             doc="the velocity-gradient direction: the angle is measured towards it, in the "
+                                 "flow-gradient plane"),
+        "link": Key("float", default=1.5, gt=0, unit="dx",
+                    doc="particles closer than link * dx belong to one component (breakup count)"),
+        "min_particles": Key("int", default=3, min=1, doc="components with fewer particles are not counted"),
+        "reference_D": Key("expr", default=None, nullable=True,
+                           doc="reference deformation for the summary (number or expression of params)"),
+        "reference_angle": Key("expr", default=None, nullable=True, unit="deg",
+                               doc="reference orientation for the summary (number or expression of params)"),
+        "reference_velocity": Key("expr", default=None, nullable=True, unit="m/s",
+                                  doc="reference drop velocity along flow_axis for the summary (number or "
+                                      "expression of params)"),
+        "plot": Key("bool", default=True, doc="write drops.png (matplotlib; skipped with a message when missing)"),
+    },
+    doc="drop diagnostics (psph/diagnostics/drops.py): drops.csv, drops.png in the output folder",
+)
+
 
 SCHEMA = Section(
     {
         "name": Key("str", default="psph-run", doc="run name, used for the default output folder"),
         "dim": Key("int", choices=(2, 3), doc="number of space dimensions (2 or 3)"),
-        "params": Key("any", default={}, doc="user constants usable in expressions (a mapping name -> number)"),
+        "params": Key("any", default={}, doc="user constants usable in expressions (a mapping name -> number, or a "
+                                             "string: an expression of the params above it); any numeric key may "
+                                             "be given as an expression of params, e.g. mu: \"sigma*Ca/(G*a)\""),
         "domain": Section(
             {
                 "lo": Key("vector", length="dim", unit="m", doc="lower corner of the fluid box"),
@@ -289,7 +321,7 @@ SCHEMA = Section(
             },
             doc="domain decomposition",
         ),
-        "diagnostics": Section({"bubbles": BUBBLES}, doc="optional run-time diagnostics (off unless enabled)"),
+        "diagnostics": Section({"bubbles": BUBBLES, "drop": DROP}, doc="optional run-time diagnostics (off unless enabled)"),
     }
 )
 
@@ -383,3 +415,6 @@ def _open_boundary_and_diagnostics_checks(cfg: dict, ctx) -> None:
 
     check_open(cfg, ctx)
     check_bubbles(cfg, ctx)
+    from .diagnostics.drops import check_config as check_drop
+
+    check_drop(cfg, ctx)

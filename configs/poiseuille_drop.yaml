@@ -1,0 +1,106 @@
+# Drop in plane Poiseuille flow, 3D (issue 7, the paper's third scene): a
+# spherical drop of radius a on the centreline between two no-slip plates
+# (y = -H, +H; H the half gap), driven by a body force along x; periodic in x
+# (flow) and z.  Centreline speed of the drop-free flow U_c = F H^2 / (2 nu_m),
+# capillary number Ca = mu_m U_c / sigma, Reynolds number Re = rho U_c a / mu_m,
+# viscosity ratio lam = mu_d / mu_m, size aH = a / H; every other value follows
+# from the params (--set params.lam=0.5, params.aH=0.3, params.N=14 ...).
+#
+#        y = +H  ===============================  (wall)
+#                 ---->  ----->  ------>  ----->   u = U_c (1 - y^2/H^2)
+#                      .-''-.
+#                     (  a   ) ====> U_d          drop on the centreline
+#                      '-..-'
+#                 ---->  ----->  ------>  ----->
+#        y = -H  ===============================  (wall)
+#                x = 0 ...... periodic ...... x = Lx    (z periodic too)
+#
+# Reference (small-drop limit, Stokes flow; Griggs, Zinchenko & Davis 2007;
+# VALIDATION.md): U_d / U_c = 1 - lam (a/H)^2 / (3 lam + 2); at lam = 1 and
+# a/H = 0.5: 0.95 (U_d = 0.95 U_c).  At lam = 1 this equals the mean of the
+# undisturbed profile over the sphere, 1 - <y^2>/H^2 = 1 - (a/H)^2 / 5: the
+# measurement then tests the two-phase flow solver (no interface disturbance
+# of the velocity), a viscosity ratio away from 1 tests the drop physics.
+# The drop is confined (a/H = 0.5) and periodic (images 3H apart along x, 2H
+# along z); deformation grows with Ca.
+#
+# Units: a = 1, U_c = 1, mu_m = 1 (dimensionless).  At Re = 0.1 the viscous
+# limit binds (sound speed raised to 2 nu / h, where the acoustic limit equals
+# it; `check` reports it as acoustic: the viscous one plus the |v| term).
+# The flow starts as the drop-free parabola, the drop as a sphere.
+# drops.csv's vx is the drop's mass-weighted mean velocity; cx is continuous
+# (unwrapped across the periodic boundary), so its slope is U_d as well.
+#
+# Measured (csf, N = 10 per diameter): see docs/validation.md "Poiseuille drop".
+# Run it:
+#   python -m psph configs/poiseuille_drop.yaml                  (drops.csv, drops.png)
+#   python -m psph configs/poiseuille_drop.yaml --set interface.model=diffuse
+# Cost: ~15,600 particles, ~1,350 steps to t = 1.5 (python -m psph check);
+# about 13 min on one busy core of the 2-core project machine.
+name: poiseuille_drop
+dim: 3
+params:
+  Ca: 0.1              # capillary number mu_m U_c / sigma
+  Re: 0.1              # Reynolds number rho U_c a / mu_m
+  lam: 1.0             # viscosity ratio mu_d / mu_m
+  aH: 0.5              # drop radius / half gap
+  a: 1.0               # drop radius
+  Uc: 1.0              # centreline speed of the drop-free flow
+  mu_m: 1.0            # matrix viscosity
+  N: 10                # particles per drop diameter
+  LR: 6.0              # periodic length Lx / a (flow)
+  WR: 4.0              # periodic length Lz / a
+  hf: 1.5              # h / dx
+  H: "a/aH"
+  sigma: "mu_m*Uc/Ca"
+  rho: "Re*mu_m/(Uc*a)"
+  mu_d: "lam*mu_m"
+  F: "2*mu_m*Uc/(rho*H*H)"          # body force per unit mass
+  dx: "2*a/N"
+  h: "hf*dx"
+  c0: "maximum(10*Uc, 2*maximum(mu_m, mu_d)/(rho*h))"
+  Ud_ref: "Uc*(1 - lam*aH*aH/(3*lam + 2))"
+domain:
+  lo: [0.0, "-H", 0.0]
+  hi: ["LR*a", "H", "WR*a"]
+  periodic: [true, false, true]
+resolution:
+  dx: dx
+  h_factor: hf
+  kernel: cubic_spline
+phases:
+  matrix: {rho0: rho, mu: mu_m}
+  drop: {rho0: rho, mu: mu_d}
+eos:
+  sound_speed: c0
+  background_pressure: "sigma/h"
+interface:
+  model: csf
+  sigma: sigma
+  liquid: drop
+  form: stress
+body_force: [F, 0.0, 0.0]
+fluid:
+  # shapes take numbers only (no expressions): centre (LR a / 2, 0, WR a / 2), radius a -- edit with a, LR, WR
+  - shape: {difference: [{all: true}, {sphere: {center: [3.0, 0.0, 2.0], radius: 1.0}}]}
+    phase: matrix                # first block: the walls take its phase
+    velocity: ["Uc*(1 - y*y/(H*H))", 0.0, 0.0]
+  - shape: {sphere: {center: [3.0, 0.0, 2.0], radius: 1.0}}
+    phase: drop
+    velocity: ["Uc*(1 - y*y/(H*H))", 0.0, 0.0]
+walls:
+  - faces: [y-, y+]
+diagnostics:
+  drop:
+    enabled: true
+    phase: drop
+    every: 0.01
+    flow_axis: 0
+    gradient_axis: 1
+    reference_velocity: Ud_ref
+time:
+  end: 1.5                       # 3.75 viscous times H^2 / nu_m, 1.5 convective times a / U_c
+output:
+  snapshot_every: 0.25
+  fields: [gid, x, v, rho, p, kind, phase, C]
+  checkpoint_every_seconds: 300.0

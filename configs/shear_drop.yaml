@@ -1,0 +1,110 @@
+# Drop in simple shear, 3D (issue 7, the paper's shear-drop scene): a spherical
+# drop of radius a midway between two plates moving at -U (y-) and +U (y+),
+# periodic in x (flow) and z (vorticity); shear rate G = U / H (H: half gap).
+# Capillary number Ca = mu_m G a / sigma, Reynolds number Re = rho G a^2 / mu_m,
+# viscosity ratio lam = mu_d / mu_m; every other value follows from the params
+# (--set params.Ca=0.2, params.lam=0.5, params.N=16 ...).
+#
+#        y = +H  ==========================>  +U  (wall)
+#                      .-''-.
+#                     (  a   )  drop, centre (Lx/2, 0, Lz/2); its major axis
+#                      '-..-'   tilts from the flow (x) towards +y
+#        y = -H  <==========================  -U  (wall)
+#                x = 0 ......... periodic ......... x = Lx   (z periodic too)
+#
+# Reference (Taylor 1932/1934, small Ca, unbounded Stokes flow; VALIDATION.md):
+#   D = (L - B)/(L + B) = Ca (19 lam + 16) / (16 lam + 16)
+#   theta = pi/4 - Ca (2 lam + 3)(19 lam + 16) / (80 (1 + lam))
+#   Ca = 0.1, lam = 1: D = 0.109, theta = 38.7 deg.  Breakup above Ca_c ~ 0.42.
+# The scene is confined (a/H = 1/3) and periodic (images 6a apart along x,
+# 4a along z), which raises D above the unbounded value (the wall correction
+# of Shapira & Haber 1990 grows like (a/H)^3); the reference printed is Taylor's.
+#
+# Units: a = 1, G = 1, mu_m = 1 (dimensionless).  At Re = 0.1 the viscous
+# limit 0.125 h^2 / nu binds the time step of weakly compressible SPH (Re is
+# what sets the cost: steps per shear time = 8 (a/h)^2 / Re); the sound speed
+# is raised to 2 nu / h, where the acoustic limit equals the viscous one
+# (Mach G H / c = 0.045 for free; the Laplace pressure 2 sigma / a is 4.5 % of
+# rho c^2).  `python -m psph check` reports the acoustic limit as binding: it
+# is the viscous one plus the |v|_max term.  Background pressure sigma / h
+# (docs/model.md, CSF departure 4).  The flow starts as the linear shear
+# profile, the drop as a sphere (no start-up transient of the flow).
+#
+# Measured (csf, N = 10 per diameter): see docs/validation.md "Shear drop" for
+# D, theta against Taylor and the wall time.  Run it:
+#   python -m psph configs/shear_drop.yaml                       (drops.csv, drops.png)
+#   python -m psph configs/shear_drop.yaml --set interface.model=diffuse
+#   mpirun -n 2 python -m psph configs/shear_drop.yaml --walltime 2h   (restart: --restart latest)
+# Cost: ~21,600 particles, ~1,800 steps to t = 2 (python -m psph check); about
+# 25 min on one busy core of the 2-core project machine.
+name: shear_drop
+dim: 3
+params:
+  Ca: 0.1              # capillary number mu_m G a / sigma
+  Re: 0.1              # Reynolds number rho G a^2 / mu_m
+  lam: 1.0             # viscosity ratio mu_d / mu_m
+  a: 1.0               # drop radius
+  G: 1.0               # shear rate
+  mu_m: 1.0            # matrix viscosity
+  N: 10                # particles per drop diameter
+  HR: 3.0              # half gap H / a (walls at y = -H, +H)
+  LR: 6.0              # periodic length Lx / a (flow)
+  WR: 4.0              # periodic length Lz / a (vorticity)
+  hf: 1.5              # h / dx
+  H: "HR*a"
+  U: "G*H"             # wall speed
+  sigma: "mu_m*G*a/Ca"
+  rho: "Re*mu_m/(G*a*a)"
+  mu_d: "lam*mu_m"
+  dx: "2*a/N"
+  h: "hf*dx"
+  c0: "maximum(10*U, 2*maximum(mu_m, mu_d)/(rho*h))"   # acoustic limit = viscous limit (or Mach 0.1)
+  D_taylor: "Ca*(19*lam + 16)/(16*lam + 16)"
+  theta_taylor: "(pi/4 - Ca*(2*lam + 3)*(19*lam + 16)/(80*(1 + lam)))*180/pi"
+domain:
+  lo: [0.0, "-H", 0.0]
+  hi: ["LR*a", "H", "WR*a"]
+  periodic: [true, false, true]
+resolution:
+  dx: dx
+  h_factor: hf
+  kernel: cubic_spline
+phases:
+  matrix: {rho0: rho, mu: mu_m}
+  drop: {rho0: rho, mu: mu_d}
+eos:
+  sound_speed: c0
+  background_pressure: "sigma/h"
+interface:
+  model: csf
+  sigma: sigma
+  liquid: drop
+  form: stress
+fluid:
+  # shapes take numbers only (no expressions): centre (LR a / 2, 0, WR a / 2), radius a -- edit with a, LR, WR
+  - shape: {difference: [{all: true}, {sphere: {center: [3.0, 0.0, 2.0], radius: 1.0}}]}
+    phase: matrix                # first block: the walls take its phase
+    velocity: ["G*y", 0.0, 0.0]
+  - shape: {sphere: {center: [3.0, 0.0, 2.0], radius: 1.0}}
+    phase: drop
+    velocity: ["G*y", 0.0, 0.0]
+walls:
+  - faces: [y-]
+    velocity: ["-U", 0.0, 0.0]
+  - faces: [y+]
+    velocity: [U, 0.0, 0.0]
+diagnostics:
+  drop:
+    enabled: true
+    phase: drop
+    every: 0.02                  # 1/50 of a shear time 1/G
+    flow_axis: 0
+    gradient_axis: 1
+    reference_D: D_taylor
+    reference_angle: theta_taylor
+time:
+  end: 2.0                       # 2 shear times (drop relaxation time ~ 2.2 Ca / G = 0.22)
+output:
+  snapshot_every: 0.25
+  fields: [gid, x, v, rho, p, kind, phase, C]
+  checkpoint_every_seconds: 300.0
