@@ -31,8 +31,11 @@
 # drops.csv's vx is the drop's mass-weighted mean velocity; cx is continuous
 # (unwrapped across the periodic boundary), so its slope is U_d as well.
 #
-# Measured (csf, N = 10 per diameter): see docs/validation.md "Poiseuille drop".
-# Run it:
+# Measured (csf, N = 10 per diameter, 1 rank, 824 s): U_d = 0.952 U_c over
+# t in [1.13, 1.5] (reference 0.95: +0.3 %); U_d / U_c with U_c the matrix's
+# centreline speed measured far from the drop in the same run: 0.941-0.952 at
+# every snapshot (the channel flow itself rings by +-4 % early on; the drop
+# follows it); D = 0.002 (docs/validation.md, "Poiseuille drop").  Run it:
 #   python -m psph configs/poiseuille_drop.yaml                  (drops.csv, drops.png)
 #   python -m psph configs/poiseuille_drop.yaml --set interface.model=diffuse
 # Cost: ~15,600 particles, ~1,350 steps to t = 1.5 (python -m psph check);

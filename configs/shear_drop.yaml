@@ -30,9 +30,14 @@
 # (docs/model.md, CSF departure 4).  The flow starts as the linear shear
 # profile, the drop as a sphere (no start-up transient of the flow).
 #
-# Measured (csf, N = 10 per diameter): see docs/validation.md "Shear drop" for
-# D, theta against Taylor and the wall time.  Run it:
-#   python -m psph configs/shear_drop.yaml                       (drops.csv, drops.png)
+# Measured (csf, N = 10 per diameter, 1 rank, t = 0 -> 1 -> 2 in two runs of
+# 754 s + 814 s): D = 0.131, theta = 40.7 deg averaged over G t in [1.5, 2]
+# (plateau 0.130-0.132; theta still falling by 0.8 deg over that window):
+# Taylor's D = 0.109 is MISSED by +19.5 %, theta by +2.0 deg; the confinement
+# and the periodic images are not separated from the method's error
+# (docs/validation.md, "Shear drop").  Run it:
+#   python -m psph configs/shear_drop.yaml --end-time 1.0        (drops.csv, drops.png)
+#   python -m psph configs/shear_drop.yaml --restart latest      (on to t = 2)
 #   python -m psph configs/shear_drop.yaml --set interface.model=diffuse
 #   mpirun -n 2 python -m psph configs/shear_drop.yaml --walltime 2h   (restart: --restart latest)
 # Cost: ~21,600 particles, ~1,800 steps to t = 2 (python -m psph check); about

@@ -23,8 +23,10 @@
 # Background pressure sigma / h (docs/model.md, CSF departure 4).  The flow
 # starts as the linear shear profile (no start-up transient).
 #
-# Measured (csf, 12 per diameter, 2,700 particles): see docs/validation.md,
-# "Shear drop".  Run it:
+# Measured (csf, 12 per diameter, 2,592 particles, 6,717 steps, 209 s on one
+# busy core): D = 0.09 at G t = 0.5, drifting to 0.12-0.14 by G t = 5, the
+# angle wandering between 32 and 50 deg (no target in 2D; docs/validation.md,
+# "Shear drop").  Run it:
 #   python -m psph configs/shear_drop2d.yaml            (drops.csv, drops.png)
 #   python -m psph configs/shear_drop2d.yaml --set interface.model=diffuse
 #   python -m psph configs/shear_drop2d.yaml --set params.Ca=0.2
