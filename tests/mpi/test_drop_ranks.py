@@ -9,6 +9,7 @@ between rank counts by summation order)."""
 from __future__ import annotations
 
 import csv
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -59,4 +60,7 @@ def test_drop_monitor_same_rows_on_any_rank_count():
         else:
             msg = f"columns/rows differ: {cols} {par.shape} against {cols_r} {ref.shape}"
     ok, msg = world.bcast((ok, msg))
+    world.barrier()
+    if world.rank == 0:
+        shutil.rmtree(base, ignore_errors=True)
     assert ok, msg
