@@ -54,7 +54,15 @@
 #   orifice's 1 mm: a dome on a widening foot, no neck; stopped at 18 ms.
 #   Expected for 90 deg wetting: the line is not pinned, and a quasi-static
 #   bubble with a 90 deg contact line leaves only at ~200 mm^3.
-# - diffuse, 30 deg, the default: @DIRESULT@
+# - diffuse, 30 deg, the default (the main command, 35 ms):
+#     t [ms]          5     10    15    20    25    30    35
+#     V [mm^3]        5.4   14.4  22.1  30.6  40.0  46.9  56.1
+#     height [mm]     1.23  2.20  3.23  4.04  4.52  4.85  5.49
+#     foot r [mm]     1.37  1.66  2.02  2.14  2.25  2.47  2.51   (orifice 1.0)
+#     gas median C   -0.27 -0.02  0.09  0.17  0.21  0.23  0.29   (gas: -1)
+#   growth at Q, past both references while attached; a column on a foot
+#   spreading over the plate, narrowest section 1.7 mm (equivalent radius)
+#   at z ~ 1.75 mm, not thinning; NO detachment.  @CONT@
 #
 # Why it does not detach here: the contact line is not held at the orifice.
 # CSF has no wetting model; the diffuse wetting works on a scale of eps =
@@ -66,7 +74,9 @@
 #
 # Cost (python -m psph check configs/bubble.yaml): 7,844 particles (6,852
 # fluid, 992 wall), ~8,300 steps to 35 ms, 6.5e7 particle-steps; measured
-# 3.5-4e4 particle-steps/s on 2 ranks with the cores shared: @WALL@.
+# 4.1e4 particle-steps/s on 2 ranks with the cores shared by 6 other
+# processes: 31 min 2 s for the whole default run (9,313 steps to 35 ms);
+# 8e4 particle-steps/s on idle cores (a 300-step test): ~15 min.
 # Run it:
 #   mpirun -n 2 python -m psph configs/bubble.yaml
 #   (outputs in runs/bubble: bubbles.csv, detachments.csv, bubble_summary.txt,

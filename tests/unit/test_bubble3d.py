@@ -1,5 +1,5 @@
 """The 3D bubble scene (configs/bubble.yaml) at CI size: the shipped config,
-with a narrower and shallower pool, runs a few hundred steps on one rank; the
+with a narrower and shallower pool, runs 600 steps on one rank (~30 s); the
 inflow buffer creates gas particles with ids from the counter, and the bubble
 monitor writes bubbles.csv, the end-of-run summary with the references and
 the pictures."""
@@ -24,20 +24,20 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def small_scene(out: Path, steps: int) -> dict:
     """configs/bubble.yaml in a 5 mm wide, 4 mm deep pool (the orifice and the tube as shipped),
-    the inflow at twice the flow rate with a short ramp so that layers appear within the run."""
+    the inflow at three times the flow rate with a short ramp so that layers appear within the run."""
     raw = yaml.safe_load((ROOT / "configs/bubble.yaml").read_text())
     raw = copy.deepcopy(raw)
     c = raw["inflow"][0]["shape"]["cylinder"]["center"][0]  # the orifice axis (x = y)
     lo, hi = c - 0.0025, c + 0.0025
     H = 0.004
     raw["params"]["H"] = H
-    raw["params"]["Q"] = 2.0 * float(raw["params"]["Q"])
+    raw["params"]["Q"] = 3.0 * float(raw["params"]["Q"])
     raw["domain"]["lo"][:2] = [lo, lo]
     raw["domain"]["hi"] = [hi, hi, H + 0.003]
     raw["fluid"][0]["shape"] = {"box": {"lo": [lo, lo, 0.0], "hi": [hi, hi, H]}}
     raw["outflow"][0]["shape"] = {"box": {"lo": [lo, lo, H + 0.001], "hi": [hi, hi, H + 0.003]}}
     raw["diagnostics"]["bubbles"]["region"] = {"box": {"lo": [lo, lo, 0.0], "hi": [hi, hi, H - 0.0005]}}
-    raw["diagnostics"]["bubbles"]["every"] = 5.0e-5
+    raw["diagnostics"]["bubbles"]["every"] = 5.0e-5  # ~40 samples
     raw["inflow"][0]["ramp_time"] = 2.0e-4
     raw["outflow"][0]["ramp_time"] = 2.0e-4
     if raw["interface"]["model"] == "diffuse":
@@ -49,13 +49,13 @@ def small_scene(out: Path, steps: int) -> dict:
 
 def test_bubble3d_scene_injects_gas_and_monitors_it(tmp_path):
     out = tmp_path / "out"
-    cfg = validate(small_scene(out, 300))
+    cfg = validate(small_scene(out, 600))
     r = Runner(cfg, Comm(MPI.COMM_SELF))
     assert r.run() == 0
     snaps = sorted(out.glob("snap_*.h5"))
     first, _ = read_snapshot(str(snaps[0]))
     last, attrs = read_snapshot(str(snaps[-1]))
-    assert attrs["step"] == 300
+    assert attrs["step"] == 600
     gid = last["gid"]
     assert len(gid) == len(np.unique(gid))
     n_start = len(first["gid"])
@@ -65,9 +65,13 @@ def test_bubble3d_scene_injects_gas_and_monitors_it(tmp_path):
     assert np.array_equal(np.sort(new), np.arange(n_start, n_start + new.size))
     rows = list(csv.DictReader(open(out / "bubbles.csv")))
     assert len(rows) >= 10
-    vols = [float(r_["attached_volume"]) for r_ in rows]
-    assert int(rows[-1]["attached"]) == 1 and vols[-1] > 0.0, "gas must stand above the orifice"
-    assert vols[-1] > vols[len(vols) // 2] > 0.0, "the attached bubble must grow"
+    # the first layers leave the buffer one by one (the attached gas comes and goes while it is a
+    # few particles), then a bubble stands on the orifice and grows
+    vols = np.array([float(r_["attached_volume"]) for r_ in rows])
+    late = np.array([int(r_["attached"]) for r_ in rows[-6:]])
+    assert late.all(), "gas must stand above the orifice at the end"
+    q = len(vols) // 4
+    assert vols[-q:].mean() > vols[:q].mean() and vols[-q:].mean() > 2.0e-9, "the attached bubble must grow"
     summary = (out / "bubble_summary.txt").read_text()
     assert "reference Davidson-Schueler volume" in summary and "reference Tate volume" in summary
     # Tate's diameter is the orifice's (the inflow tube's), not the wider attachment zone's
