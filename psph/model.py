@@ -91,6 +91,7 @@ class Model:
                f"colour 1: {self.phase_names[self.liquid]}" if self.interface != "none" else "")
             + (f"; Cahn-Hilliard: width {self.eps:g} m, mobility {self.mobility:.4g} m^4/(N s)"
                f"{' (auto)' if self.mobility_auto else ''}, interface time {self.interface_time:.4g} s, "
+               f"{'sub-cycled' if self.ch_subcycled else 'coupled'} time integration, "
                f"contact angle {math.degrees(math.acos(max(-1.0, min(1.0, self.cos_theta)))):g} deg"
                if self.interface == "diffuse" else "")
         )
@@ -215,26 +216,29 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
     lam = lattice_laplacian_radius(form, kid, dim, dx, h, support)
     M = itf["mobility"]
     auto = M is None
-    subcycled = t["cahn_hilliard"] == "subcycled"
-    if auto and subcycled:
+    # The largest mobility whose Cahn-Hilliard limit on the initial lattice equals the
+    # acoustic limit at rest: up to it the coupled scheme costs no extra steps.  (The
+    # Gershgorin radius grows a little as the lattice disorders, so the CH limit can bind
+    # slightly below the acoustic one later; it is reported like the others.)
+    dt_acoustic = t["cfl"] * h / float(c.max())
+    M_acoustic = t["cahn_hilliard_factor"] * 2.0 / (dt_acoustic * 4.0 * (beta * lam + kappa * lam * lam))
+    if auto:
         # The profile must relax faster than the interface moves: its relaxation time
-        # eps^2 / (M beta) (the "interface time") is set to the capillary time at the
+        # eps^2 / (M beta) (the "interface time") is at most the capillary time at the
         # interface's own scale, sqrt(rho eps^3 / sigma), the fastest capillary motion the
-        # profile can carry (about 10 capillary time-step limits).  At a mobility 10 x
-        # smaller (the coupled default below, on the velocity-started drop at 20 particles
-        # per diameter) the profile lags the flow: the drop is over-damped, its period
-        # 10-50 % off (docs/validation.md).  M ~ eps^1.5 -> 0 with the resolution.
+        # profile can carry (about 10 capillary time-step limits).  Where the acoustic step
+        # allows a larger M for free (density ratio 1000: the gas's sound speed makes the
+        # step short) that one is taken, as it always was.  With M_acoustic alone on the
+        # equal-density drop at 20 particles per diameter (7.5 x below this rule) the
+        # profile lags the flow and the drop is over-damped (docs/validation.md).
+        # M_rule ~ eps^1.5 -> 0 with the resolution.
         t_cap = math.sqrt(rho_mean * eps ** 3 / float(itf["sigma"]))
-        M = eps * eps / (beta * t_cap)
-    elif auto:
-        # The largest mobility whose Cahn-Hilliard limit on the initial lattice equals the
-        # acoustic limit at rest: the diffuse interface then costs no extra steps.  The
-        # Gershgorin radius grows a little as the lattice disorders, so the CH limit can
-        # bind slightly below the acoustic one later (it is reported like the others).
-        dt_acoustic = t["cfl"] * h / float(c.max())
-        M = t["cahn_hilliard_factor"] * 2.0 / (dt_acoustic * 4.0 * (beta * lam + kappa * lam * lam))
+        M = max(eps * eps / (beta * t_cap), M_acoustic)
+    # auto: sub-cycle only where the coupled scheme would shorten the step.
+    mode = t["cahn_hilliard"]
+    subcycled = mode == "subcycled" or (mode == "auto" and float(M) > M_acoustic * (1.0 + 1e-9))
     return dict(eps=eps, kappa=kappa, beta=beta, mobility=float(M), mobility_auto=auto, laplacian=form,
                 cos_theta=math.cos(math.radians(float(itf["contact_angle"]))),
                 ch_factor=float(t["cahn_hilliard_factor"]), lattice_lambda=lam,
-                ch_subcycled=t["cahn_hilliard"] == "subcycled",
+                ch_subcycled=subcycled,
                 relax_time=float(itf["relax_time"]))

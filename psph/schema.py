@@ -225,8 +225,10 @@ SCHEMA = Section(
                              doc="diffuse: interface width eps (profile tanh(x / (sqrt 2 eps)), C in [-0.9, 0.9] "
                                  "over 4.16 eps); null: the smoothing length h (the kernel must resolve the profile)"),
                 "mobility": Key("float", default=None, nullable=True, unit="m^4/(N s)", gt=0,
-                                doc="diffuse: Cahn-Hilliard mobility M (dC/dt = M lap phi); null: the largest M whose "
-                                    "explicit Cahn-Hilliard limit does not bind below the acoustic one (logged)"),
+                                doc="diffuse: Cahn-Hilliard mobility M (dC/dt = M lap phi); null: the profile's "
+                                    "relaxation time eps^2/(M beta) set to the capillary time sqrt(rho eps^3/sigma), "
+                                    "or the largest M whose explicit limit equals the acoustic one if that is larger "
+                                    "(logged; docs/model.md)"),
                 "laplacian": Key("choice", default="brookshaw", choices=("brookshaw", "second_derivative"),
                                  doc="diffuse: SPH Laplacian of C and phi. brookshaw: first-derivative form "
                                      "(Brookshaw 1985 / Morris 1997); second_derivative: kernel Laplacian W'' + "
@@ -287,12 +289,13 @@ SCHEMA = Section(
                 "cahn_hilliard_factor": Key("float", default=0.5, gt=0, max=1,
                                             doc="interface.model diffuse: safety factor of the explicit "
                                                 "Cahn-Hilliard limit (1: the stability bound)"),
-                "cahn_hilliard": Key("choice", default="coupled", choices=("coupled", "subcycled"),
+                "cahn_hilliard": Key("choice", default="auto", choices=("auto", "coupled", "subcycled"),
                                      doc="interface.model diffuse: coupled: C is integrated with the state and the "
                                          "explicit Cahn-Hilliard limit is one of the time-step limits; subcycled: "
                                          "the hydrodynamic step ignores that limit and C takes as many explicit "
                                          "Cahn-Hilliard sub-steps per step as it needs (particles frozen at the "
-                                         "corrector's positions): a large mobility without small steps"),
+                                         "corrector's positions); auto: subcycled where the mobility's limit on the "
+                                         "lattice is below the acoustic one, else coupled"),
                 "max_steps": Key("int", default=None, nullable=True, min=0, doc="stop after this many steps (whole run)"),
             },
             doc="time stepping (explicit midpoint predictor-corrector)",

@@ -20,9 +20,9 @@ h = 1.3 dx, N particles across the square's side (N = 24: dx = 0.0125).
 oscillating_drop (2D): the velocity-started drop of Morris (2000): R = 0.2,
 rho = 1, sigma = 1, u = V0 (x/r0)(1 - y^2/(r0 r)) e^{-r/r0},
 v = -V0 (y/r0)(1 - x^2/(r0 r)) e^{-r/r0}, r0 = 0.05, equal densities: Lamb's
-n = 2 period T = 2 pi sqrt(R^3 (rho_d + rho_o) / (6 sigma)) = 0.3245.  Defaults
-nu = 0.01, V0 = 5, p_b = 0.25 sigma / h (Morris: nu = 0.05, V0 = 10; why: at
-OSC_NU below); `--opt nu=0.05 --opt V0=10 --opt pb_factor=1` is Morris's case.
+n = 2 period T = 2 pi sqrt(R^3 (rho_d + rho_o) / (6 sigma)) = 0.3245.  Defaults:
+nu = 0.01 and the pure n = 2 potential-flow start (amplitude 0.1: deformation rate
+0.1 omega R), why at OSC_NU below; `--opt start=morris --opt nu=0.05` is Morris's case.
 oscillating_drop_3d: R = 0.2 in a periodic box of side 0.8, started
 with the n = 2 potential flow (inside Phi = A (x^2 - y^2), outside the
 matching decaying harmonic), T = 2 pi sqrt(R^3 (3 rho_d + 2 rho_o) / (24 sigma)).
@@ -35,7 +35,7 @@ stress | potential), kernel, h_factor, end, background_pressure (default
 pb_factor sigma / h, pb_factor = 1), sound_speed, init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default h / dx), mobility, laplacian (brookshaw | second_derivative),
-relax_time.
+relax_time; shifting (the particle-shifting coefficient, 0: off).
 """
 from __future__ import annotations
 
@@ -89,6 +89,8 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, si
         "fluid": [{"shape": {"difference": [{"all": True}, drop_shape]}, "phase": "ambient",
                    "velocity": ambient_velocity},
                   {"shape": drop_shape, "phase": "drop", "pressure": p_drop, "velocity": drop_velocity}],
+        **({"shifting": {"enabled": True, "coefficient": float(opts["shifting"])}}
+           if float(opts.get("shifting", 0)) > 0 else {}),
         "time": {"end": float(opts.get("end", end)),
                  **({"cahn_hilliard": opts["cahn_hilliard"]} if "cahn_hilliard" in opts else {})},
     }
@@ -125,27 +127,46 @@ def _osc_period_3d(R=OSC_R, sigma=1.0, rho_d=1.0, rho_o=1.0, n=2):
     return 2 * math.pi / math.sqrt(n * (n - 1) * (n + 1) * (n + 2) * sigma / (R ** 3 * ((n + 1) * rho_d + n * rho_o)))
 
 
-# Oscillating drop defaults (the period is compared with Lamb's inviscid value): Morris's
-# nu = 0.05 damps the n = 2 mode at about 0.4 of its frequency, and viscosity then
+# Oscillating drop defaults (the period is compared with Lamb's inviscid value): at
+# Morris's nu = 0.05 the n = 2 mode is damped at about 0.4 of its frequency and viscosity
 # lengthens the period by ~10 % (a boundary-layer correction of order sqrt(nu / omega) / R),
-# so no correct code meets 3 % of Lamb there; nu = 0.01 keeps that below ~1 %.  V0 = 5
-# (Morris: 10) halves the amplitude (~10 % deformation).  p_b = 0.25 sigma / h: at
-# sigma / h the background pressure damps the oscillation (CSF, N = 20: damping 5.5 / s,
-# period -7 %; at 0.25: 2.7 / s, +2 %), docs/validation.md.
-OSC_NU, OSC_V0, OSC_PB = 0.01, 5.0, 0.25
+# so no correct code meets 3 % of Lamb there; nu = 0.01 keeps that near 1 %.  The start is
+# the pure n = 2 potential flow (as in 3D) with a deformation rate of 0.1 omega R: Morris's
+# field (start=morris) is concentrated in the drop's core (r0 = R / 4), its first
+# half-cycle is a transient 25-30 % longer than Lamb's period in both models, and the
+# later cycles are small against the particle noise.  A lower background pressure
+# (0.25 sigma / h) damps the mode less but lets the static drop clump (CSF, N = 20:
+# spurious Ca 2e-2, Laplace error 10 %): p_b stays sigma / h.
+OSC_NU, OSC_AMP, OSC_PB = 0.01, 0.1, PB_FACTOR
 
 
 def _osc_build(N, opts):
-    """Morris (2000) velocity-started drop; the same field inside and outside."""
-    V0, r0 = float(opts.get("V0", OSC_V0)), 0.05
+    """2D drop started with the n = 2 potential flow (default), or Morris's (2000)
+    velocity field (start=morris: the same field inside and outside)."""
     opts = {"pb_factor": OSC_PB, **opts}
-    e = f"exp(-hypot(x, y) / {r0})"
-    r = "maximum(hypot(x, y), 1e-300)"  # (a lattice particle may sit at the centre: u = 0 there)
-    vel = [f"{V0} * (x / {r0}) * (1 - y**2 / ({r0} * {r})) * {e}",
-           f"-{V0} * (y / {r0}) * (1 - x**2 / ({r0} * {r})) * {e}"]
+    nu = float(opts.get("nu", OSC_NU))
+    if opts.get("start", "potential") == "morris":
+        V0, r0 = float(opts.get("V0", 10.0)), 0.05
+        e = f"exp(-hypot(x, y) / {r0})"
+        r = "maximum(hypot(x, y), 1e-300)"  # (a lattice particle may sit at the centre: u = 0 there)
+        vel = [f"{V0} * (x / {r0}) * (1 - y**2 / ({r0} * {r})) * {e}",
+               f"-{V0} * (y / {r0}) * (1 - x**2 / ({r0} * {r})) * {e}"]
+        inside = outside = vel
+    else:
+        # Inside Phi = A (x^2 - y^2) = A r^2 cos 2t, outside Phi = B cos 2t / r^2 with
+        # B = -A R^4 (continuous normal velocity at r = R); 2 A R = amplitude omega R.
+        R = OSC_R
+        A = 0.5 * float(opts.get("amplitude", OSC_AMP)) * 2 * math.pi / _osc_period_2d()
+        B = -A * R ** 4
+        rr = "maximum(hypot(x, y), 1e-300)"
+        inside = [f"{2 * A} * x", f"-{2 * A} * y"]
+        # Phi_out = B (x^2 - y^2) / r^4: grad = B (2x / r^4 - 4 q x / r^6, -2y / r^4 - 4 q y / r^6)
+        q = "(x**2 - y**2)"
+        outside = [f"{B} * (2 * x / {rr}**4 - 4 * {q} * x / {rr}**6)",
+                   f"{B} * (-2 * y / {rr}**4 - 4 * {q} * y / {rr}**6)"]
     return _drop_config("oscillating_drop", N, opts, {"circle": {"center": [0.0, 0.0], "radius": OSC_R}},
-                        2.0 * OSC_R / N, float(opts.get("nu", OSC_NU)), 1.5, 3.0 * _osc_period_2d(), None, centred=True,
-                        drop_velocity=vel, ambient_velocity=vel)
+                        2.0 * OSC_R / N, nu, 1.5, 3.0 * _osc_period_2d(), None, centred=True,
+                        drop_velocity=inside, ambient_velocity=outside)
 
 
 def _osc3d_build(N, opts):
@@ -449,9 +470,9 @@ CASES = {
          "dp": math.sqrt(math.pi) / 0.3, "solution": "dp = sigma / R, R = side / sqrt(pi)"},
         observe_every=20, observe=_observe, error_metric="laplace_error"),
     "oscillating_drop": Case(
-        "oscillating_drop", "2D velocity-started drop (Morris 2000), R = 0.2: Lamb n = 2 period 0.3245",
+        "oscillating_drop", "2D drop started with the n = 2 potential flow, R = 0.2: Lamb n = 2 period 0.3245",
         (20, 40, 80), 20, _osc_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_2d()),
-        {"R": OSC_R, **_REF_DROP, "nu": OSC_NU, "V0": OSC_V0, "r0": 0.05, "pb_factor": OSC_PB,
+        {"R": OSC_R, **_REF_DROP, "nu": OSC_NU, "amplitude": OSC_AMP, "start": "potential n = 2",
          "period": _osc_period_2d(),
          "solution": "omega^2 = (n^3 - n) sigma / (R^3 (rho_d + rho_o)), n = 2"},
         observe_every=5, observe=_observe, error_metric="period_error"),

@@ -158,8 +158,9 @@ def drop(comm):
 def test_static_drop_laplace_jump_diffuse(drop):
     m = drop["metrics"]
     assert drop["model"] == "wcsph+diffuse-stress"
-    # measured at N = 16, t = 0.5, eps = h = 1.5 dx: laplace_error 0.038, spurious_ca
-    # 8.1e-3, radius_error 0.045 (C = 0), |sum m v| 1.4e-16, sum C drift 1.9e-16
+    # measured at N = 16, t = 0.5, eps = h = 1.5 dx, default (auto: sub-cycled) mobility:
+    # laplace_error 0.021, spurious_ca 8.4e-3, radius_error 0.046 (C = 0), |sum m v|
+    # 1.8e-16, sum C drift 3.7e-16 (coupled at the acoustic mobility: 0.038, 8.1e-3, 0.045)
     assert m["laplace_error"] < 0.05, m
     assert m["pressure_jump"] > 0
     assert m["spurious_ca"] < 1e-2, m
@@ -207,15 +208,43 @@ def test_diffuse_refreshes_exactly_its_fields(comm):
     assert "diffuse" in sim.solver.timers
 
 
+def _acoustic_mobility(m):
+    """The M whose CH limit on the lattice equals the acoustic limit at rest."""
+    dt_ac = m.cfl * m.h / m.c_max
+    return m.ch_factor * 2.0 / (dt_ac * 4.0 * (m.beta * m.lattice_lambda + m.kappa * m.lattice_lambda ** 2))
+
+
+def test_auto_mobility_and_scheme(comm):
+    """mobility null: the interface time eps^2/(M beta) is the capillary time at the
+    scale eps, unless the acoustic step allows a larger M for free; time.cahn_hilliard
+    auto sub-cycles only where that M's limit is below the acoustic one."""
+    m = build_model(validate(_drop_raw()))  # equal densities: the capillary rule is larger
+    assert m.mobility_auto and m.ch_subcycled
+    assert m.interface_time == pytest.approx(math.sqrt(m.rho_mean * m.eps ** 3 / m.sigma), rel=1e-12)
+    assert m.mobility > _acoustic_mobility(m)
+    raw = _drop_raw()
+    raw["interface"]["mobility"] = 0.5 * _acoustic_mobility(m)
+    m2 = build_model(validate(raw))
+    assert not m2.ch_subcycled  # its limit is above the acoustic one: coupled costs nothing
+    raw["time"]["cahn_hilliard"] = "subcycled"
+    assert build_model(validate(raw)).ch_subcycled
+    # density ratio 1000 (bubble_rest): the acoustic mobility is the larger, coupled
+    mb = build_model(validate(CASES["bubble_rest"].build(12, {"model": "diffuse"})))
+    assert mb.mobility_auto and not mb.ch_subcycled
+    assert mb.mobility == pytest.approx(_acoustic_mobility(mb), rel=1e-9)
+
+
 def test_cahn_hilliard_time_step_limit(comm):
-    m = build_model(validate(_drop_raw()))
-    # auto mobility: the CH limit on the lattice equals the acoustic limit at rest
+    raw = _drop_raw()
+    raw["time"]["cahn_hilliard"] = "coupled"
+    m0 = build_model(validate(raw))
+    raw["interface"]["mobility"] = _acoustic_mobility(m0)
+    m = build_model(validate(raw))
+    # the CH limit on the lattice equals the acoustic limit at rest
     dt, name = time_step(m, 0.0, 0.0)
-    assert m.mobility_auto
     dt_ch = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, m.lattice_lambda, m.ch_factor)
     dt_ac = m.cfl * m.h / m.c_max
     assert dt_ch == pytest.approx(dt_ac, rel=1e-9)
-    raw = _drop_raw()
     raw["interface"]["mobility"] = 10 * m.mobility
     m2 = build_model(validate(raw))
     dt2, name2 = time_step(m2, 0.0, 0.0)
@@ -229,14 +258,14 @@ def test_cahn_hilliard_time_step_limit(comm):
 
 
 def test_subcycled_cahn_hilliard(comm):
-    """time.cahn_hilliard: subcycled.  At 10x the auto mobility the hydrodynamic step
+    """time.cahn_hilliard: subcycled.  At 10x the acoustic mobility the hydrodynamic step
     stays at the acoustic limit and C takes the sub-steps the coupled scheme would
-    have taken as whole steps; sum C is conserved and C stays bounded.  At the coupled
-    auto mobility (one sub-step per step) it follows the coupled scheme closely.  The
-    subcycled auto mobility sets the interface time to the capillary time at the scale eps."""
+    have taken as whole steps; sum C is conserved and C stays bounded.  At the acoustic
+    mobility (one sub-step per step) it follows the coupled scheme closely."""
     raw = _drop_raw(relax_time=1.0)
     m = build_model(validate(raw))
-    raw["interface"]["mobility"] = 10 * m.mobility
+    m_ac = _acoustic_mobility(m)
+    raw["interface"]["mobility"] = 10 * m_ac
     raw["time"]["cahn_hilliard"] = "subcycled"
     sim = Simulation(validate(raw), comm)
     fl = sim.P.real("kind") == 0
@@ -248,21 +277,16 @@ def test_subcycled_cahn_hilliard(comm):
     assert sim.integrator.last_limit != "cahn_hilliard"
     dt_ac = m.cfl * m.h / (m.c_max + float(np.abs(sim.P.real("v")).max()) * 2)
     assert sim.dt > 0.5 * dt_ac
-    assert min(subs) >= 10 and max(subs) <= 14, subs  # 10x the auto M: ~10 sub-steps (lattice disorder)
+    assert min(subs) >= 10 and max(subs) <= 14, subs  # 10x the acoustic M: ~10 sub-steps (lattice disorder)
     C = sim.P.real("C")[sim.P.real("kind") == 0]
     assert abs(float(C.sum()) - c0) < 1e-10 * max(abs(c0), 1.0)
     assert np.abs(C).max() < 1.2
-    raw_auto = _drop_raw()
-    raw_auto["time"]["cahn_hilliard"] = "subcycled"
-    ma = build_model(validate(raw_auto))
-    assert ma.mobility_auto
-    assert ma.interface_time == pytest.approx(math.sqrt(ma.rho_mean * ma.eps ** 3 / ma.sigma), rel=1e-12)
-    # one sub-step per step at the coupled auto mobility: close to the coupled scheme
+    # one sub-step per step at the acoustic mobility: close to the coupled scheme
     states = {}
     for mode in ("coupled", "subcycled"):
         r = _drop_raw(relax_time=1.0)
         r["time"]["cahn_hilliard"] = mode
-        r["interface"]["mobility"] = m.mobility  # (the coupled auto value for both)
+        r["interface"]["mobility"] = m_ac  # (one sub-step per step)
         s = Simulation(validate(r), comm)
         for _ in range(20):
             s.advance(1.0)
@@ -275,18 +299,20 @@ def test_subcycled_cahn_hilliard(comm):
 
 
 def test_oscillating_drop_diffuse_oscillates(comm):
-    """The velocity-started drop (oscillating_drop, low viscosity nu = 0.01, V0 = 5) with
-    the sub-cycled Cahn-Hilliard step oscillates: at least three zero crossings of
-    I_xx - I_yy in two Lamb periods, a damped-sinusoid fit that describes the signal, a
-    period that approaches Lamb's from above as eps / R falls (the full figures at 20
-    and 40 per diameter are in docs/validation.md).  Measured at N = 16 (eps / R = 0.19):
-    3 crossings, period +27 %, damping 5.4 / s, fit residual 0.011; sum C to round-off."""
-    r = run_case("oscillating_drop", 16, comm, {"model": "diffuse", "cahn_hilliard": "subcycled", "end": 0.65})
+    """The drop of oscillating_drop (nu = 0.01, started with the n = 2 potential flow)
+    with the default (auto) mobility and sub-cycled Cahn-Hilliard step oscillates: at
+    least three zero crossings of I_xx - I_yy in two Lamb periods and a damped-sinusoid
+    fit that describes the signal (the coupled scheme at the acoustic mobility left the
+    drop over-damped; full figures at 20 and 40 per diameter in docs/validation.md).
+    Measured at N = 16 (eps / R = 0.19): 3 crossings, period +19 % (fit) / +3.8 % (zero
+    crossings), damping 8.8 / s, fit residual 0.014; sum C drift 4e-16."""
+    r = run_case("oscillating_drop", 16, comm, {"model": "diffuse", "end": 0.65})
     m = r["metrics"]
     assert m["n_zero_crossings"] >= 3, m
     assert m["fit_residual"] < 0.05, m
-    assert 0.0 < m["period_error"] < 0.35, m  # coarse: eps / R = 0.19 lengthens the period
-    assert 0.0 < m["damping_rate_fit"] < 10.0, m
+    assert 0.0 < m["period_error"] < 0.3, m  # coarse: eps / R = 0.19
+    assert m["period_error_zero_crossings"] < 0.1, m
+    assert 0.0 < m["damping_rate_fit"] < 12.0, m
     assert m["colour_sum_drift"] < 1e-10, m
 
 
