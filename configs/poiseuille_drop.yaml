@@ -35,7 +35,9 @@
 # t in [1.13, 1.5] (reference 0.95: +0.3 %); U_d / U_c with U_c the matrix's
 # centreline speed measured far from the drop in the same run: 0.941-0.952 at
 # every snapshot (the channel flow itself rings by +-4 % early on; the drop
-# follows it); D = 0.002 (docs/validation.md, "Poiseuille drop").  Run it:
+# follows it); D = 0.002.  At lam = 0.25 (--set params.lam=0.25, 638 s) the
+# reference 0.977 is MISSED: U_d = 1.026 U_c, faster than the centreline
+# itself (docs/validation.md, "Poiseuille drop").  Run it:
 #   python -m psph configs/poiseuille_drop.yaml                  (drops.csv, drops.png)
 #   python -m psph configs/poiseuille_drop.yaml --set interface.model=diffuse
 # Cost: ~15,600 particles, ~1,350 steps to t = 1.5 (python -m psph check);
