@@ -55,7 +55,7 @@ SPECS = {
         "resolutions": (10, 14, 20, 28, 40), "quick_resolutions": (8, 10),
         "opts": {"end": 0.5}, "quick_opts": {"end": 0.04}, "warmup_opts": {"end": 0.01},
         "length": "particles per drop diameter",
-        "what": "2D drop at rest, R = 0.25, periodic unit box, to t = 0.5",
+        "what": "run to t = 0.5",
         "metric_doc": "|Δp − σ/R_e| / (σ/R_e), Δp averaged over the second half of the run "
                       "(t ∈ [0.25, 0.5])",
     },
@@ -64,8 +64,7 @@ SPECS = {
         "resolutions": (10, 14, 20, 28), "quick_resolutions": (8, 10),
         "opts": {"end": round(1.6 * _T_OSC, 4)}, "quick_opts": {"end": 0.03}, "warmup_opts": {"end": 0.01},
         "length": "particles per drop diameter",
-        "what": f"2D velocity-started drop (Morris 2000), R = 0.2, to t = 1.6 T = {1.6 * _T_OSC:.3f} "
-                f"(Lamb period T = {_T_OSC:.4f})",
+        "what": f"run to t = 1.6 T = {1.6 * _T_OSC:.3f} (Lamb period T = {_T_OSC:.4f})",
         "metric_doc": "|T_measured − T| / T, T_measured from the shape moment I_xx − I_yy of the drop "
                       "as psph.validate.two_phase measures it at this commit (undefined, NaN, where it "
                       "finds no oscillation)",
@@ -75,8 +74,8 @@ SPECS = {
         "resolutions": (10, 14, 20, 28, 40), "quick_resolutions": (8, 10),
         "opts": {}, "quick_opts": {"end": 0.05}, "warmup_opts": {"end": 0.02},
         "length": "particles across the channel",
-        "what": "2D plane Poiseuille start-up between no-slip walls, to t = 1 s = L²/ν "
-                "(single phase: neither CSF nor DI applies, one curve; particles include the wall particles)",
+        "what": "run to t = 1 s = L²/ν (the case's default); single phase: neither CSF nor DI applies, "
+                "one curve; the particle count includes the wall particles",
         "metric_doc": "relative L2 velocity error against the Morris et al. (1997) series at the end",
     },
 }
@@ -154,6 +153,15 @@ def _warmup(case, model, comm, N):
         pass
 
 
+def _spec_record(case) -> dict:
+    """The spec of a case as stored in the JSON, with the case's own description (psph.validate)."""
+    from .validate.cases import CASES
+
+    rec = {k: v for k, v in SPECS[case].items() if k != "models"}
+    rec["what"] = f"{CASES[case].doc[:1].upper()}{CASES[case].doc[1:]}; {SPECS[case]['what']}"
+    return rec
+
+
 def run_sweep(cases, resolutions=None, quick=False, models=None, comm=None, log=print) -> dict:
     from .parallel.comm import world
 
@@ -194,7 +202,7 @@ def run_sweep(cases, resolutions=None, quick=False, models=None, comm=None, log=
         "finished_utc": finished.strftime("%Y-%m-%d %H:%M UTC"),
         "total_wall_s": (finished - started).total_seconds(),
         "quick": bool(quick), "cases": list(cases), "machine": info,
-        "specs": {c: {k: v for k, v in SPECS[c].items() if k not in ("models",)} for c in cases},
+        "specs": {c: _spec_record(c) for c in cases},
         "runs": runs,
     }
 

@@ -76,8 +76,7 @@ def _synthetic():
             "quick": False, "cases": ["oscillating_drop", "poiseuille"],
             "machine": {"commit_short": "abc1234", "commit_subject": "test", "cpus": 2, "load_average": [1.0, 1.0, 1.0],
                         "uncommitted_psph_files": ["psph/physics/diffuse.py"]},
-            "specs": {c: {k: v for k, v in wp.SPECS[c].items() if k != "models"}
-                      for c in ("oscillating_drop", "poiseuille")},
+            "specs": {c: wp._spec_record(c) for c in ("oscillating_drop", "poiseuille")},
             "runs": runs, "command": "python -m psph workprecision"}
 
 
