@@ -62,7 +62,12 @@
 #     gas median C   -0.27 -0.02  0.09  0.17  0.21  0.23  0.29   (gas: -1)
 #   growth at Q, past both references while attached; a column on a foot
 #   spreading over the plate, narrowest section 1.7 mm (equivalent radius)
-#   at z ~ 1.75 mm, not thinning; NO detachment.  @CONT@
+#   at z ~ 1.75 mm, not thinning; NO detachment.  Continued to 50 ms
+#   (--restart latest --end-time 0.05, 13.4 min): 70 mm^3 at 43.5 ms, 81 mm^3
+#   and 7.1 mm tall at 50 ms, its top at the free surface's level; a waist
+#   (equivalent radius 1.57 mm at z = 2.75 mm against 2.15 mm in the head and
+#   2.8 mm in the foot) but no pinch-off: the bubble reaches the surface
+#   before its neck closes.
 #
 # Why it does not detach here: the contact line is not held at the orifice.
 # CSF has no wetting model; the diffuse wetting works on a scale of eps =

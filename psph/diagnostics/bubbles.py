@@ -30,8 +30,13 @@ gas of the bubbles is a small subset of a run; never the whole state), writes
 ``bubbles.csv`` (one row per sample), ``bubble_components.csv`` (one row per
 component and sample) and ``detachments.csv`` (one row per event), and plots
 ``bubbles.png``, a picture of the gas at each detachment
-(``bubble_detach_NNN.png``) and at the last sample (``bubble_last.png``)
-when matplotlib is available.
+(``bubble_detach_NNN.png``) and at the last sample (``bubble_last.png``;
+3D: a slice through the attached bubble, the side projection and the top
+view) when matplotlib is available.  At the end of a run
+:meth:`BubbleMonitor.finish` logs the summary (first detached volume and
+the sample interval of its detachment, frequency, or the attached bubble's
+last volume; each reference with its growth time V/Q and the ratio to it)
+and writes it to ``bubble_summary.txt``.
 """
 from __future__ import annotations
 
@@ -550,8 +555,8 @@ class BubbleMonitor:
         else:
             rest = [a for a in range(3) if a not in (hor, self.vertical)][0]
             c0 = comps[0].centroid[rest] if comps else (float(np.median(x[:, rest])) if x.size else 0.0)
-            sel = np.abs(x[:, rest] - c0) <= 0.5 * self.dx * (1 + 1e-9) + 0.25 * self.dx
-            fig, axes = plt.subplots(1, 3, figsize=(13, 5.2), gridspec_kw={"width_ratios": [1, 1, 1]})
+            sel = np.abs(x[:, rest] - c0) <= 0.75 * self.dx
+            fig, axes = plt.subplots(1, 3, figsize=(13, 5.2))
             ax = axes[0]
             ax.scatter(x[sel, hor] * 1e3, x[sel, self.vertical] * 1e3, s=14, c=labels[sel] % 10, cmap="tab10",
                        vmin=0, vmax=9)

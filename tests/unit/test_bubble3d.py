@@ -61,8 +61,12 @@ def test_bubble3d_scene_injects_gas_and_monitors_it(tmp_path):
     n_start = len(first["gid"])
     new = gid[gid >= n_start]
     assert new.size >= 24, "the inflow must have created at least two layers (12 particles each)"
-    # new ids come from the counter: consecutive from the scene's particle count
-    assert np.array_equal(np.sort(new), np.arange(n_start, n_start + new.size))
+    # new ids come from the counter (consecutive from the scene's particle count, a layer of 12 at a
+    # time); a few may have left through the outlet already
+    diag = list(csv.DictReader(open(out / "diagnostics.csv")))
+    created = int(diag[-1]["n_created"])
+    assert created % 12 == 0 and int(diag[-1]["next_gid"]) == n_start + created
+    assert new.max() < n_start + created and new.size >= 0.9 * created
     rows = list(csv.DictReader(open(out / "bubbles.csv")))
     assert len(rows) >= 10
     # the first layers leave the buffer one by one (the attached gas comes and goes while it is a
