@@ -34,8 +34,8 @@
 # 754 s + 814 s): D = 0.131, theta = 40.7 deg averaged over G t in [1.5, 2]
 # (plateau 0.130-0.132; theta still falling by 0.8 deg over that window):
 # Taylor's D = 0.109 is MISSED by +19.5 %, theta by +2.0 deg; the confinement
-# and the periodic images are not separated from the method's error
-# (docs/validation.md, "Shear drop").  Run it:
+# and the periodic images are not separated from the method's error; twice
+# the sound speed changes D by 0.2 % (docs/validation.md, "Shear drop").  Run it:
 #   python -m psph configs/shear_drop.yaml --end-time 1.0        (drops.csv, drops.png)
 #   python -m psph configs/shear_drop.yaml --restart latest      (on to t = 2)
 #   python -m psph configs/shear_drop.yaml --set interface.model=diffuse
