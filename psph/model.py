@@ -223,17 +223,21 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
     dt_acoustic = t["cfl"] * h / float(c.max())
     M_acoustic = t["cahn_hilliard_factor"] * 2.0 / (dt_acoustic * 4.0 * (beta * lam + kappa * lam * lam))
     if auto:
-        # The profile must relax faster than the interface moves: its relaxation time
+        # mobility_rule acoustic (default): M_acoustic, free in steps.  capillary:
+        # the profile must relax faster than the interface moves: its relaxation time
         # eps^2 / (M beta) (the "interface time") is at most the capillary time at the
         # interface's own scale, sqrt(rho eps^3 / sigma), the fastest capillary motion the
         # profile can carry (about 10 capillary time-step limits).  Where the acoustic step
         # allows a larger M for free (density ratio 1000: the gas's sound speed makes the
-        # step short) that one is taken, as it always was.  With M_acoustic alone on the
-        # equal-density drop at 20 particles per diameter (7.5 x below this rule) the
-        # profile lags the flow and the drop is over-damped (docs/validation.md).
+        # step short) that one is taken.  With M_acoustic on the equal-density drop at 20
+        # particles per diameter (7.5 x below this rule) the profile lags the flow and the
+        # Morris drop is over-damped; but the coarse viscous and square drops relax worse
+        # with the larger M (docs/validation.md), so it is not the default.
         # M_rule ~ eps^1.5 -> 0 with the resolution.
-        t_cap = math.sqrt(rho_mean * eps ** 3 / float(itf["sigma"]))
-        M = max(eps * eps / (beta * t_cap), M_acoustic)
+        M = M_acoustic
+        if itf["mobility_rule"] == "capillary":
+            t_cap = math.sqrt(rho_mean * eps ** 3 / float(itf["sigma"]))
+            M = max(eps * eps / (beta * t_cap), M_acoustic)
     # auto: sub-cycle only where the coupled scheme would shorten the step.
     mode = t["cahn_hilliard"]
     subcycled = mode == "subcycled" or (mode == "auto" and float(M) > M_acoustic * (1.0 + 1e-9))

@@ -225,10 +225,14 @@ SCHEMA = Section(
                              doc="diffuse: interface width eps (profile tanh(x / (sqrt 2 eps)), C in [-0.9, 0.9] "
                                  "over 4.16 eps); null: the smoothing length h (the kernel must resolve the profile)"),
                 "mobility": Key("float", default=None, nullable=True, unit="m^4/(N s)", gt=0,
-                                doc="diffuse: Cahn-Hilliard mobility M (dC/dt = M lap phi); null: the profile's "
-                                    "relaxation time eps^2/(M beta) set to the capillary time sqrt(rho eps^3/sigma), "
-                                    "or the largest M whose explicit limit equals the acoustic one if that is larger "
-                                    "(logged; docs/model.md)"),
+                                doc="diffuse: Cahn-Hilliard mobility M (dC/dt = M lap phi); null: chosen by "
+                                    "mobility_rule (logged; docs/model.md)"),
+                "mobility_rule": Key("choice", default="acoustic", choices=("acoustic", "capillary"),
+                                     doc="diffuse, mobility null: acoustic: the largest M whose explicit "
+                                         "Cahn-Hilliard limit does not bind below the acoustic one; capillary: the "
+                                         "profile's relaxation time eps^2/(M beta) set to the capillary time "
+                                         "sqrt(rho eps^3/sigma), or the acoustic M if larger (better drop "
+                                         "oscillations, worse coarse square/viscous drops: docs/validation.md)"),
                 "laplacian": Key("choice", default="brookshaw", choices=("brookshaw", "second_derivative"),
                                  doc="diffuse: SPH Laplacian of C and phi. brookshaw: first-derivative form "
                                      "(Brookshaw 1985 / Morris 1997); second_derivative: kernel Laplacian W'' + "

@@ -60,7 +60,7 @@ def _interface(opts, sigma, dx):
         itf["form"] = opts.get("form", "stress")
         if "width" in opts:  # in units of dx (default: the model's, eps = h)
             itf["width"] = float(opts["width"]) * dx
-        for key in ("mobility", "laplacian", "relax_time"):
+        for key in ("mobility", "mobility_rule", "laplacian", "relax_time"):
             if key in opts:
                 itf[key] = opts[key]
     else:

@@ -158,9 +158,9 @@ def drop(comm):
 def test_static_drop_laplace_jump_diffuse(drop):
     m = drop["metrics"]
     assert drop["model"] == "wcsph+diffuse-stress"
-    # measured at N = 16, t = 0.5, eps = h = 1.5 dx, default (auto: sub-cycled) mobility:
-    # laplace_error 0.021, spurious_ca 8.4e-3, radius_error 0.046 (C = 0), |sum m v|
-    # 1.8e-16, sum C drift 3.7e-16 (coupled at the acoustic mobility: 0.038, 8.1e-3, 0.045)
+    # measured at N = 16, t = 0.5, eps = h = 1.5 dx: laplace_error 0.038, spurious_ca
+    # 8.1e-3, radius_error 0.045 (C = 0), |sum m v| 1.4e-16, sum C drift 1.9e-16
+    # (mobility_rule capillary, sub-cycled: 0.021, 8.4e-3, 0.046)
     assert m["laplace_error"] < 0.05, m
     assert m["pressure_jump"] > 0
     assert m["spurious_ca"] < 1e-2, m
@@ -215,21 +215,26 @@ def _acoustic_mobility(m):
 
 
 def test_auto_mobility_and_scheme(comm):
-    """mobility null: the interface time eps^2/(M beta) is the capillary time at the
-    scale eps, unless the acoustic step allows a larger M for free; time.cahn_hilliard
-    auto sub-cycles only where that M's limit is below the acoustic one."""
-    m = build_model(validate(_drop_raw()))  # equal densities: the capillary rule is larger
-    assert m.mobility_auto and m.ch_subcycled
-    assert m.interface_time == pytest.approx(math.sqrt(m.rho_mean * m.eps ** 3 / m.sigma), rel=1e-12)
-    assert m.mobility > _acoustic_mobility(m)
+    """mobility null: mobility_rule acoustic (default) takes the M whose CH limit equals
+    the acoustic one (coupled, no extra steps); capillary sets the interface time
+    eps^2/(M beta) to the capillary time at the scale eps unless the acoustic M is
+    larger; time.cahn_hilliard auto sub-cycles only where M's limit is below the
+    acoustic one."""
+    m = build_model(validate(_drop_raw()))
+    assert m.mobility_auto and not m.ch_subcycled
+    assert m.mobility == pytest.approx(_acoustic_mobility(m), rel=1e-9)
+    raw = _drop_raw(mobility_rule="capillary")  # equal densities: the capillary rule is larger
+    mc = build_model(validate(raw))
+    assert mc.mobility_auto and mc.ch_subcycled
+    assert mc.interface_time == pytest.approx(math.sqrt(mc.rho_mean * mc.eps ** 3 / mc.sigma), rel=1e-12)
+    assert mc.mobility > 5 * _acoustic_mobility(mc)
+    raw["time"]["cahn_hilliard"] = "coupled"
+    assert not build_model(validate(raw)).ch_subcycled
     raw = _drop_raw()
-    raw["interface"]["mobility"] = 0.5 * _acoustic_mobility(m)
-    m2 = build_model(validate(raw))
-    assert not m2.ch_subcycled  # its limit is above the acoustic one: coupled costs nothing
-    raw["time"]["cahn_hilliard"] = "subcycled"
-    assert build_model(validate(raw)).ch_subcycled
+    raw["interface"]["mobility"] = 2.0 * _acoustic_mobility(m)
+    assert build_model(validate(raw)).ch_subcycled  # its limit is below the acoustic one
     # density ratio 1000 (bubble_rest): the acoustic mobility is the larger, coupled
-    mb = build_model(validate(CASES["bubble_rest"].build(12, {"model": "diffuse"})))
+    mb = build_model(validate(CASES["bubble_rest"].build(12, {"model": "diffuse", "mobility_rule": "capillary"})))
     assert mb.mobility_auto and not mb.ch_subcycled
     assert mb.mobility == pytest.approx(_acoustic_mobility(mb), rel=1e-9)
 
@@ -300,7 +305,7 @@ def test_subcycled_cahn_hilliard(comm):
 
 def test_oscillating_drop_diffuse_oscillates(comm):
     """The drop of oscillating_drop (nu = 0.01, started with the n = 2 potential flow)
-    with the default (auto) mobility and sub-cycled Cahn-Hilliard step oscillates: at
+    with mobility_rule capillary (sub-cycled Cahn-Hilliard steps) oscillates: at
     least three zero crossings of I_xx - I_yy in two Lamb periods and a damped-sinusoid
     fit that describes the signal (the coupled scheme at the acoustic mobility left the
     drop over-damped; full figures at 20 and 40 per diameter in docs/validation.md).
