@@ -14,10 +14,10 @@ Cases (single-phase WCSPH, periodic boxes, Wendland C2, h = 1.3 dx):
 Two-phase cases (the static drop of psph.validate.two_phase, 224 x 224 =
 50,176 particles, 112 particles per drop diameter, cubic spline h = 1.5 dx):
     2d_csf   sharp-interface CSF (stress form)
-    2d_di    Cahn-Hilliard diffuse interface (stress form, Brookshaw Laplacian), defaults:
-             auto mobility, sub-cycled Cahn-Hilliard steps (about 11 per step here)
-    2d_di_coupled  the same with time.cahn_hilliard: coupled (no sub-steps; the cost of a
-             step, as before session 3: with this mobility the CH limit then shortens dt)
+    2d_di    Cahn-Hilliard diffuse interface (stress form, Brookshaw Laplacian), defaults
+             (acoustic mobility, coupled: no extra steps)
+    2d_di_capillary  the same with interface.mobility_rule: capillary (9x the mobility,
+             sub-cycled Cahn-Hilliard steps: about 11 per step here)
 When both run, the DI / CSF step-cost ratio is printed (issue 8: <= 1.5).
 """
 from __future__ import annotations
@@ -37,7 +37,7 @@ CASES = {
     "3d200": {"dim": 3, "n": 59},
     "2d_csf": {"dim": 2, "n": 224, "model": "csf"},
     "2d_di": {"dim": 2, "n": 224, "model": "diffuse"},
-    "2d_di_coupled": {"dim": 2, "n": 224, "model": "diffuse", "opts": {"cahn_hilliard": "coupled"}},
+    "2d_di_capillary": {"dim": 2, "n": 224, "model": "diffuse", "opts": {"mobility_rule": "capillary"}},
 }
 
 
@@ -251,7 +251,7 @@ def main(argv=None) -> int:
                   f"(fields {r['field_bytes_per_particle']} B); halo {100 * r['comm_fraction']:.1f}% of step time; "
                   f"split: {split}", flush=True)
     first = {r["case"]: r for r in reversed(results) if not r.get("cold")}
-    for name in ("2d_di", "2d_di_coupled"):
+    for name in ("2d_di", "2d_di_capillary"):
         if "2d_csf" not in first or name not in first or first["2d_csf"]["ranks"] != first[name]["ranks"]:
             continue
         di, cs = first[name], first["2d_csf"]
@@ -262,7 +262,7 @@ def main(argv=None) -> int:
               + f"; CSF {cs['wall_time_s'] / cs['steps'] * 1e3:.1f} ms/step: "
               + ", ".join(f"{n} {1e3 * v / cs['steps']:.1f}" for n, v in cs["time_split_s"].items()) + ")",
               flush=True)
-        results.append({"case": "di_over_csf" if name == "2d_di" else "di_coupled_over_csf", "ranks": di["ranks"],
+        results.append({"case": "di_over_csf" if name == "2d_di" else "di_capillary_over_csf", "ranks": di["ranks"],
                         "step_cost_ratio": ratio})
     if a.json:
         with open(a.json, "w") as fh:
