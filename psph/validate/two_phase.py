@@ -134,16 +134,19 @@ def _osc_period_3d(R=OSC_R, sigma=1.0, rho_d=1.0, rho_o=1.0, n=2):
 # the pure n = 2 potential flow (as in 3D) with a deformation rate of 0.1 omega R: Morris's
 # field (start=morris) is concentrated in the drop's core (r0 = R / 4), its first
 # half-cycle is a transient 25-30 % longer than Lamb's period in both models, and the
-# later cycles are small against the particle noise.  A lower background pressure
-# (0.25 sigma / h) damps the mode less but lets the static drop clump (CSF, N = 20:
-# spurious Ca 2e-2, Laplace error 10 %): p_b stays sigma / h.
-OSC_NU, OSC_AMP, OSC_PB = 0.01, 0.1, PB_FACTOR
+# later cycles are small against the particle noise.  The background pressure damps
+# the mode, and p_b = sigma / h grows with the resolution: at N = 40 neither model
+# crosses zero with it (damping 20-30 / s), with p_b held at its N = 20 value
+# (0.5 sigma / h at N = 40) both oscillate (7-8 / s).  So p_b = sigma / h up to
+# N = OSC_PB_N, then held (OSC_PB_N / N sigma / h).  Much lower is not safe: 0.25 sigma/h
+# lets the static drop clump (CSF, N = 20: spurious Ca 2e-2, Laplace error 10 %).
+OSC_NU, OSC_AMP, OSC_PB, OSC_PB_N = 0.01, 0.1, PB_FACTOR, 20
 
 
 def _osc_build(N, opts):
     """2D drop started with the n = 2 potential flow (default), or Morris's (2000)
     velocity field (start=morris: the same field inside and outside)."""
-    opts = {"pb_factor": OSC_PB, **opts}
+    opts = {"pb_factor": OSC_PB * min(1.0, OSC_PB_N / N), **opts}
     nu = float(opts.get("nu", OSC_NU))
     if opts.get("start", "potential") == "morris":
         V0, r0 = float(opts.get("V0", 10.0)), 0.05
@@ -174,7 +177,7 @@ def _osc3d_build(N, opts):
     with B = -(2/3) A R^5 (continuous normal velocity at r = R).  A sets an initial
     deformation rate 2 A R ~ amp omega R (amp = 0.05 by default)."""
     R = OSC_R
-    opts = {"pb_factor": OSC_PB, **opts}
+    opts = {"pb_factor": OSC_PB * min(1.0, OSC_PB_N / N), **opts}
     omega = 2 * math.pi / _osc_period_3d()
     A = 0.5 * float(opts.get("amplitude", 0.05)) * omega
     B = -2.0 / 3.0 * A * R ** 5
@@ -473,6 +476,7 @@ CASES = {
         "oscillating_drop", "2D drop started with the n = 2 potential flow, R = 0.2: Lamb n = 2 period 0.3245",
         (20, 40, 80), 20, _osc_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_2d()),
         {"R": OSC_R, **_REF_DROP, "nu": OSC_NU, "amplitude": OSC_AMP, "start": "potential n = 2",
+         "background_pressure": "sigma / h up to N = 20, then held at that value",
          "period": _osc_period_2d(),
          "solution": "omega^2 = (n^3 - n) sigma / (R^3 (rho_d + rho_o)), n = 2"},
         observe_every=5, observe=_observe, error_metric="period_error"),
