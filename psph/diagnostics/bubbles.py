@@ -295,7 +295,19 @@ COMPONENT_COLS = ["step", "t", "label", "attached", "n", "volume", "area", "d_eq
 DETACH_COLS = ["index", "t", "t_prev_sample", "volume", "area", "d_eq", "n", "period", "frequency"]
 
 
-class BubbleMonitor:
+class TimedSampler:
+    """Mixin of the run-time monitors: `maybe_sample(sim)` calls `self.sample(sim)`
+    whenever the simulated time reaches `self.next_t`, then moves `next_t` on by
+    `self.every` past the current time (collective: every rank calls it)."""
+
+    def maybe_sample(self, sim) -> None:
+        if sim.t >= self.next_t * (1 - 1e-12):
+            self.sample(sim)
+            while self.next_t <= sim.t * (1 + 1e-12):
+                self.next_t += self.every
+
+
+class BubbleMonitor(TimedSampler):
     """Samples the bubbles of a running simulation (see the module docstring).
 
     Collective: `maybe_sample`, `state_dict` and `finish` are called on every
@@ -366,12 +378,6 @@ class BubbleMonitor:
                 break
 
     # ------------------------------------------------------------------ sampling
-    def maybe_sample(self, sim) -> None:
-        if sim.t >= self.next_t * (1 - 1e-12):
-            self.sample(sim)
-            while self.next_t <= sim.t * (1 + 1e-12):
-                self.next_t += self.every
-
     def _local(self, sim):
         P = sim.P
         sel = (P.real("kind") == 0) & (P.real("phase") == self.phase)

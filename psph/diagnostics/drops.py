@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import log
-from .bubbles import _append, _pyplot, _read, _truncate_after, connected_components
+from .bubbles import TimedSampler, _append, _pyplot, _read, _truncate_after, connected_components
 
 
 # --------------------------------------------------------------------------- geometry
@@ -217,7 +217,7 @@ def check_config(cfg: dict, ctx) -> None:
 
 
 # --------------------------------------------------------------------------- run-time monitor
-class DropMonitor:
+class DropMonitor(TimedSampler):
     """Samples the drop of a running simulation (see the module docstring).
 
     Collective: `maybe_sample`, `sample`, `state_dict` and `finish` are called
@@ -270,12 +270,6 @@ class DropMonitor:
         self.last = None
 
     # ------------------------------------------------------------------ sampling
-    def maybe_sample(self, sim) -> None:
-        if sim.t >= self.next_t * (1 - 1e-12):
-            self.sample(sim)
-            while self.next_t <= sim.t * (1 + 1e-12):
-                self.next_t += self.every
-
     def _local(self, sim):
         P = sim.P
         sel = P.real("kind") == 0
