@@ -318,8 +318,9 @@ class Runner:
         timers = {k: self.comm.max(v) for k, v in sorted(sim.solver.timers.items())}
         tot = sum(timers.values()) or 1.0
         split = ", ".join(f"{k} {100 * v / tot:.0f}%" for k, v in timers.items())
+        # (per step of this process: after a restart sim.step counts the earlier segments too)
         self.log.info(f"done: step {sim.step}, t = {sim.t:.6g} s, {wall:.1f} s in the time loop, "
-                      f"{n * sim.step / max(wall, 1e-12):.3g} particle-steps/s on {self.comm.size} rank(s); "
+                      f"{n * sim.steps_timed / max(wall, 1e-12):.3g} particle-steps/s on {self.comm.size} rank(s); "
                       f"time split: {split}; neighbour-list rebuilds inside steps: {sim.solver.n_rebuilds}")
 
 

@@ -100,6 +100,7 @@ class Simulation:
         self.rebalance_every = cfg["parallel"]["rebalance_every"]
         self.imbalance_threshold = cfg["parallel"]["imbalance_threshold"]
         self.wall_time_steps = 0.0
+        self.steps_timed = 0  # steps taken by this process (a restart starts at 0 again)
 
     # ------------------------------------------------------------------ info
     def n_global(self) -> int:
@@ -155,6 +156,7 @@ class Simulation:
         if self.rebalance_every and self.step % self.rebalance_every == 0 and self.comm.size > 1:
             self.rebalance()
         self.wall_time_steps += time.perf_counter() - t0
+        self.steps_timed += 1
         return dt
 
     def rebalance(self, force: bool = False) -> bool:
