@@ -297,9 +297,13 @@ def test_keep_last_k(shared_dir):
     comm.barrier()
     assert [s for s, _ in list_checkpoints(shared_dir)] == [20, 30]
     assert sorted(os.listdir(shared_dir)) == ["ckpt_000000020.h5", "ckpt_000000030.h5"]
+    # Every rank must have listed the folder before rank 0 starts the next write
+    # (its write probe and .tmp file would otherwise show up in a slower rank's listing).
+    comm.barrier()
     write_checkpoint(comm, shared_dir, 40, p, {"step": 40}, keep=3)
     comm.barrier()
     assert [s for s, _ in list_checkpoints(shared_dir)] == [20, 30, 40]
+    comm.barrier()
     # rewriting a step replaces it
     write_checkpoint(comm, shared_dir, 40, p, {"step": 40, "again": True}, keep=3)
     assert [s for s, _ in list_checkpoints(shared_dir)] == [20, 30, 40]
