@@ -21,7 +21,8 @@ eos:   # weakly compressible equation of state p = B((rho/rho0)^gamma - 1) + p_b
   sound_speed: null   # [m/s] artificial sound speed of the densest phase; null: velocity_scale / mach (> 0; may be null)
   velocity_scale: null   # [m/s] the scene's velocity scale U, used when sound_speed is null (> 0; may be null)
   mach: 0.1   # [-] target Mach number U / c0 (> 0; <= 1)
-  background_pressure: 0.0   # [Pa] added to the EOS pressure
+  background_pressure: 0.0   # [Pa] added to the EOS pressure (or, with transport_velocity, driving only the particles' advection)
+  transport_velocity: false   # [-] transport-velocity formulation (Adami, Hu & Adams 2013): the background pressure leaves the EOS (momentum sees the gauge pressure) and only corrects the velocity the particles are moved with; background_pressure 0 then means rho0 c0^2 of the densest phase (Adami et al.'s choice); needs density.method summation
 density:   # density evaluation
   method: summation   # [-] summation: rho_i = m_i sum_j W_ij (number density, Hu & Adams 2006); continuity: d rho/dt from the velocity divergence (free surfaces) (one of: summation, continuity)
   diffusion: 0.1   # [-] delta of the delta-SPH density diffusion (continuity only; Fourtakas et al. 2019 hydrostatic form); 0: off (>= 0; <= 1)

@@ -9,6 +9,11 @@ restart continues bit for bit from x, v, rho alone):
                 (and C* = C^n + dt/2 dC^n for the diffuse interface, likewise below)
     corrector:  a* = A(x*, v*)
                 x^{n+1} = x^n + dt v*,  v^{n+1} = v^n + dt a*,  rho^{n+1} = rho^n + dt drho*
+    With eos.transport_velocity the positions move with v + dt/2 a_b instead
+    (a_b: the background-pressure acceleration, psph/physics/transport.py):
+                x* = x^n + dt/2 v^n + dt^2/8 a_b^n,  x^{n+1} = x^n + dt v* + dt^2/2 a_b*
+    and each stage's accelerations take Adami et al.'s extra-stress term of
+    v~ - v = dt/2 a_b once dt is known (Solver.transport_offset).
 
 Time-step limits (DESIGN.md §4), the minimum is taken and its name reported:
     acoustic  cfl h / (c_max + |v|_max)          (Eq. 11 without the viscous part)
@@ -69,11 +74,13 @@ class MidpointIntegrator:
         drho = np.zeros(n) if cont else None
         di = model.interface == "diffuse"
         dC = np.zeros(n) if di else None
+        tvf = model.p_transport > 0.0  # transport velocity: v~ = v + dt/2 a_b (psph/physics/transport.py)
+        ab = np.zeros((n, model.dim)) if tvf else None
         fluid = P.real("kind") == 0
         wall = ~fluid
 
         solver.prepare(P)
-        amax = solver.evaluate(P, a, drho, dC)
+        amax = solver.evaluate(P, a, drho, dC, ab)
         v = P.real("v")
         vmax = float(np.sqrt((v[fluid] ** 2).sum(axis=1).max())) if fluid.any() else 0.0
         vmax = self.comm.max(vmax)
@@ -84,6 +91,8 @@ class MidpointIntegrator:
             dt = max(t_end - t, 0.0)
         self.last_limit = limit
         self.last_amax = amax
+        if tvf:
+            solver.transport_offset(P, ab, dt, a)
 
         x = P.real("x")
         rho = P.real("rho")
@@ -92,6 +101,8 @@ class MidpointIntegrator:
         rho0 = rho.copy() if cont else None
         half = 0.5 * dt
         x[fluid] += half * v0[fluid]
+        if tvf:  # over the half step the particles move with v + (dt/4) a_b
+            x[fluid] += (0.5 * half * half) * ab[fluid]
         v[fluid] += half * a[fluid]
         if wall.any():
             vw = P.real("vwall")
@@ -107,7 +118,9 @@ class MidpointIntegrator:
         vhalf = v.copy()
 
         solver.refresh_positions(P)
-        solver.evaluate(P, a, drho, dC)
+        solver.evaluate(P, a, drho, dC, ab)
+        if tvf:
+            solver.transport_offset(P, ab, dt, a)
         # --- particle shifting hook (psph/physics/shifting.py; only if shifting.enabled):
         # computed from the corrector state just evaluated (x*, v*, rho*, ghosts
         # current, same neighbour list: no extra halo refresh), applied after the update.
@@ -121,6 +134,8 @@ class MidpointIntegrator:
         x, v, rho = P.real("x"), P.real("v"), P.real("rho")
         x[:] = x0
         x[fluid] += dt * vhalf[fluid]
+        if tvf:  # x^{n+1} = x^n + dt v~*, v~* = v* + dt/2 a_b(x*)  (Adami et al. 2013, Eq. 14)
+            x[fluid] += (0.5 * dt * dt) * ab[fluid]
         v[fluid] = v0[fluid] + dt * a[fluid]
         if wall.any():
             x[wall] += dt * P.real("vwall")[wall]

@@ -27,7 +27,7 @@ class Model:
     mu: np.ndarray  # per phase, dynamic viscosity
     gamma: float
     B: float  # EOS stiffness, same for every phase (pressure continuity)
-    p_background: float
+    p_background: float  # in the EOS (0 with the transport-velocity formulation)
     c: np.ndarray  # per-phase sound speed at rho0
     body_force: np.ndarray
     density_method: str
@@ -39,6 +39,9 @@ class Model:
     dt_max: float
     skin: float  # (m) neighbour-list skin
     wall_repulsion: bool = False
+    # Transport-velocity formulation (psph.physics.transport): the background pressure
+    # drives only the advection; 0: off.
+    p_transport: float = 0.0
     lj_strength: float = 0.0
     params: dict = field(default_factory=dict)
     # Particle shifting (psph.physics.shifting); resolved only when enabled.
@@ -112,6 +115,7 @@ def build_model(cfg: dict) -> Model:
     rho0 = np.array([cfg["phases"][n]["rho0"] for n in names], dtype=np.float64)
     mu = np.array([cfg["phases"][n]["mu"] for n in names], dtype=np.float64)
     eos = cfg["eos"]
+    tvf = bool(eos["transport_velocity"])
     gamma = eos["gamma"]
     c0 = eos["sound_speed"]
     if c0 is None:
@@ -161,7 +165,8 @@ def build_model(cfg: dict) -> Model:
         mu=mu,
         gamma=gamma,
         B=B,
-        p_background=eos["background_pressure"],
+        p_background=0.0 if tvf else eos["background_pressure"],
+        p_transport=(eos["background_pressure"] or rho_ref * c0 * c0) if tvf else 0.0,
         c=c,
         body_force=g,
         density_method=cfg["density"]["method"],

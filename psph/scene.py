@@ -49,13 +49,21 @@ DIFFUSE_FIELDS = (
 )
 
 
+# Field of the transport-velocity formulation (eos.transport_velocity) only.
+TRANSPORT_FIELDS = (
+    FieldSpec("dvt", np.dtype(np.float64), VECTOR, "m/s",
+              "transport-velocity offset v~ - v = dt/2 a_b (psph/physics/transport.py)"),
+)
+
+
 def model_fields(model: Model) -> tuple:
     """Fields the scene's optional terms need beyond the core ones."""
+    extra = TRANSPORT_FIELDS if model.p_transport > 0.0 else ()
     if model.interface == "csf":
-        return INTERFACE_FIELDS
+        return INTERFACE_FIELDS + extra
     if model.interface == "diffuse":
-        return DIFFUSE_FIELDS
-    return ()
+        return DIFFUSE_FIELDS + extra
+    return extra
 
 
 def initial_colour(model: Model, phase: np.ndarray) -> np.ndarray:

@@ -185,7 +185,14 @@ SCHEMA = Section(
                 "velocity_scale": Key("float", default=None, nullable=True, unit="m/s", gt=0,
                                       doc="the scene's velocity scale U, used when sound_speed is null"),
                 "mach": Key("float", default=0.1, gt=0, max=1, doc="target Mach number U / c0"),
-                "background_pressure": Key("float", default=0.0, unit="Pa", doc="added to the EOS pressure"),
+                "background_pressure": Key("float", default=0.0, unit="Pa", doc="added to the EOS pressure "
+                                           "(or, with transport_velocity, driving only the particles' advection)"),
+                "transport_velocity": Key("bool", default=False,
+                                          doc="transport-velocity formulation (Adami, Hu & Adams 2013): the "
+                                              "background pressure leaves the EOS (momentum sees the gauge "
+                                              "pressure) and only corrects the velocity the particles are moved "
+                                              "with; background_pressure 0 then means rho0 c0^2 of the densest "
+                                              "phase (Adami et al.'s choice); needs density.method summation"),
             },
             doc="weakly compressible equation of state p = B((rho/rho0)^gamma - 1) + p_b; one B for all phases",
         ),
@@ -363,6 +370,14 @@ def physical_checks(cfg: dict, ctx) -> None:
     eos = cfg["eos"]
     if eos["sound_speed"] is None and eos["velocity_scale"] is None:
         raise ctx.error(("eos", "sound_speed"), "give eos.sound_speed or eos.velocity_scale (c0 = U / mach)")
+    if eos["transport_velocity"]:
+        if cfg["density"]["method"] != "summation":
+            raise ctx.error(("eos", "transport_velocity"),
+                            "needs density.method summation (the continuity equation would integrate the "
+                            "momentum velocity, not the one the particles move with)")
+        if eos["background_pressure"] < 0:
+            raise ctx.error(("eos", "background_pressure"),
+                            f"must be >= 0 with eos.transport_velocity, got {eos['background_pressure']:g}")
     if cfg["body_force"] is None:
         cfg["body_force"] = [0.0] * dim
     phases = cfg["phases"]

@@ -120,9 +120,11 @@ class Solver:
         return self._wbuf[:npair], self._fbuf[:npair]
 
     # ------------------------------------------------------------------ RHS
-    def evaluate(self, P: Particles, a: np.ndarray, drho: np.ndarray | None, dC: np.ndarray | None = None) -> float:
-        """Accelerations (and d rho/dt, and dC/dt for the diffuse interface) of the
-        real particles; returns max |a|."""
+    def evaluate(self, P: Particles, a: np.ndarray, drho: np.ndarray | None, dC: np.ndarray | None = None,
+                 ab: np.ndarray | None = None) -> float:
+        """Accelerations (and d rho/dt, dC/dt for the diffuse interface, and the
+        background-pressure acceleration of the transport velocity into `ab` when
+        eos.transport_velocity) of the real particles; returns max |a|."""
         m = self.model
         n_real, n = P.n_real, P.n
         A = P.arrays
@@ -201,7 +203,34 @@ class Solver:
                                   A["vol"], m.rho0, m.body_force, m.B, m.gamma,
                                   m.density_diffusion * m.h * m.c0, m.dim, drho)
         self.timers.add("momentum", time.perf_counter() - t2 - t_st)
+        if ab is not None:
+            from .physics import transport
+
+            t5 = time.perf_counter()
+            transport.background_acceleration(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"],
+                                              A["vol"], m.p_transport, m.dim, ab)
+            self.timers.add("transport", time.perf_counter() - t5)
         return float(np.sqrt(amax2))
+
+    def transport_offset(self, P: Particles, ab: np.ndarray, dt: float, a: np.ndarray) -> None:
+        """Transport-velocity formulation, once the stage's dt is known: the offset
+        v~ - v = dt/2 a_b of the real fluid particles (refreshed on ghosts) and
+        Adami et al.'s extra-stress term added to the accelerations a."""
+        from .physics import transport
+
+        m = self.model
+        A = P.arrays
+        n_real = P.n_real
+        t0 = time.perf_counter()
+        fl = A["kind"][:n_real] == 0
+        A["dvt"][:n_real][fl] = (0.5 * dt) * ab[fl]
+        t1 = time.perf_counter()
+        self.halo.refresh(P, ["dvt"])
+        t2 = time.perf_counter()
+        transport.offset_stress_force(n_real, self.offsets, self.nbr, self._fbuf, A["x"], A["v"], A["dvt"],
+                                      A["kind"], A["m"], A["rho"], A["vol"], m.dim, a)
+        self.timers.add("transport", (t1 - t0) + (time.perf_counter() - t2))
+        self.timers.add("halo", t2 - t1)
 
     def _surface_tension(self, P: Particles, f: np.ndarray, a: np.ndarray) -> float:
         """Stage 5 (psph/physics/csf.py): adds the capillary acceleration to a; returns max |a|^2."""

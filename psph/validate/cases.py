@@ -90,7 +90,9 @@ def _tg_build(N, opts):
     (A = 6), continuity density with delta-SPH diffusion (delta = 0.1), Wendland
     C2 at h = 2 dx, no background pressure.  Options: shifting (bool),
     shift_coefficient, max_shift (dx), density ("continuity" | "summation"),
-    density_diffusion, kernel, h_factor, background_pressure, end.  The unregularised
+    density_diffusion, kernel, h_factor, background_pressure, end, tvf (1: the
+    transport-velocity formulation of Adami et al. 2013, with density=summation,
+    shifting=0 and background_pressure=0 for their p_b = rho c^2).  The unregularised
     standard WCSPH of the original case is {"shifting": False, "density":
     "summation", "h_factor": 1.3}."""
     U, Re = 1.0, 100.0
@@ -102,7 +104,8 @@ def _tg_build(N, opts):
         "domain": {"lo": [0.0, 0.0], "hi": [1.0, 1.0], "periodic": [True, True]},
         "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", 2.0)), "kernel": opts.get("kernel", "wendland_c2")},
         "phases": {"fluid": {"rho0": 1.0, "mu": U * 1.0 / Re}},
-        "eos": {"sound_speed": 10.0 * U, "background_pressure": float(opts.get("background_pressure", 0.0))},
+        "eos": {"sound_speed": 10.0 * U, "background_pressure": float(opts.get("background_pressure", 0.0)),
+                **({"transport_velocity": True} if _flag(opts.get("tvf", False)) else {})},
         "density": {"method": opts.get("density", "continuity"),
                     "diffusion": float(opts.get("density_diffusion", 0.1))},
         "fluid": [{
@@ -115,6 +118,13 @@ def _tg_build(N, opts):
                      "max_shift": float(opts.get("max_shift", 0.1))},
         "time": {"end": float(opts.get("end", 1.0))},
     }
+
+
+def _flag(v) -> bool:
+    """An on/off option given as a bool, a number or a word."""
+    if isinstance(v, str):
+        return v.strip().lower() in ("1", "1.0", "true", "yes", "on")
+    return bool(v)
 
 
 def _tg_observe(sim, history, opts):

@@ -35,7 +35,9 @@ stress | potential), kernel, h_factor, end, background_pressure (default
 pb_factor sigma / h, pb_factor = 1), sound_speed, init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default h / dx), mobility, laplacian (brookshaw | second_derivative),
-relax_time; shifting (the particle-shifting coefficient, 0: off).
+relax_time; shifting (the particle-shifting coefficient, 0: off); tvf (1: the
+transport-velocity formulation, p_b only in the advection; background_pressure=0
+then means rho c^2).
 """
 from __future__ import annotations
 
@@ -43,7 +45,7 @@ import math
 
 import numpy as np
 
-from .cases import Case
+from .cases import Case, _flag
 
 # Background pressure (eos.background_pressure) of all cases, p_b = PB_FACTOR sigma / h:
 # the traceless capillary stress lowers p by about sigma |n| / 2, |n| ~ 1 / h, inside
@@ -83,7 +85,8 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, si
                        "kernel": opts.get("kernel", "cubic_spline")},
         "phases": {"ambient": {"rho0": rho, "mu": nu * rho}, "drop": {"rho0": rho, "mu": nu * rho}},
         "eos": {"sound_speed": float(opts.get("sound_speed", 20.0)),
-                "background_pressure": pb},
+                "background_pressure": pb,
+                **({"transport_velocity": True} if _flag(opts.get("tvf", False)) else {})},
         "interface": _interface(opts, sigma, dx),
         # The ambient phase is the first block (walls, if any, take its phase).
         "fluid": [{"shape": {"difference": [{"all": True}, drop_shape]}, "phase": "ambient",
