@@ -6,6 +6,7 @@
     python -m psph check --reference             print the annotated reference of every key
     python -m psph validate CASE [--resolution N ...] [--json FILE]
     python -m psph workprecision [--cases ...] [--resolutions ...] [--quick] [--out docs]
+    python -m psph compare CONFIG [--models csf,diffuse] [--set-diffuse ...]   both interface models, one report
 
 Exit codes: see psph/run.py (0 ok, 2 bad input, 3 unstable, 75 checkpointed).
 """
@@ -21,7 +22,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from . import __version__  # noqa: E402
 
-SUBCOMMANDS = ("run", "check", "validate", "bench", "workprecision")
+SUBCOMMANDS = ("run", "check", "validate", "bench", "workprecision", "compare")
 
 
 def _run_parser() -> argparse.ArgumentParser:
@@ -199,7 +200,8 @@ def main(argv=None) -> int:
         _run_parser().print_help()
         print("\ncommands:\n  run (default)  run a scene\n  check          validate a config\n"
               "  validate       analytical validation cases\n  bench          throughput, time split, memory, 1 vs 2 ranks\n"
-              "  workprecision  error against wall time (docs/performance.md)")
+              "  workprecision  error against wall time (docs/performance.md)\n"
+              "  compare        run a scene with each interface model, report side by side")
         return 0
     if argv[0] == "--version":
         print(f"psph {__version__}")
@@ -210,6 +212,10 @@ def main(argv=None) -> int:
         from .bench import main as bench_main
 
         return bench_main(rest)
+    if cmd == "compare":
+        from .compare import main as compare_main
+
+        return compare_main(rest)
     if cmd == "workprecision":
         from .workprecision import main as workprecision_main
 

@@ -41,6 +41,7 @@ and writes it to ``bubble_summary.txt``.
 from __future__ import annotations
 
 import csv
+import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -493,6 +494,7 @@ class BubbleMonitor(TimedSampler):
         for ln in lines:
             self.log.info(ln)
         (self.out / "bubble_summary.txt").write_text("\n".join(lines) + "\n")
+        (self.out / "bubble_summary.json").write_text(json.dumps(s, indent=1, default=float) + "\n")
         if self.plot:
             self.plot_series()
             if getattr(self, "_last", None) is not None:

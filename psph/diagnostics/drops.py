@@ -33,6 +33,7 @@ against the references of ``reference_D``, ``reference_angle`` and
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -335,7 +336,7 @@ class DropMonitor(TimedSampler):
         t = rows["t"]
         late = t >= t[0] + 0.75 * (t[-1] - t[0])
         fa = "xyz"[self.flow]
-        out = {"t": float(t[-1]), "samples": int(t.size)}
+        out = {"t": float(t[-1]), "samples": int(t.size), "flow_axis": fa}
         for name, col in (("D", "D"), ("angle", "angle"), ("velocity", f"v{fa}"),
                           ("n_components", "n_components"), ("volume", "volume")):
             out[name] = float(rows[col][-1])
@@ -351,6 +352,8 @@ class DropMonitor(TimedSampler):
         if not s:
             self.log.info("drop: no sample")
             return
+        # machine-readable copy for `python -m psph compare` and scripts
+        (self.out / "drop_summary.json").write_text(json.dumps(s, indent=1, default=float) + "\n")
         fa = "xyz"[self.flow]
         self.log.info(f"drop at t = {s['t']:.6g} s ({s['samples']} samples; means over t >= {s['late_from']:.4g} s "
                       f"in brackets): D = {s['D']:.4g} ({s['D_late_mean']:.4g}), angle = {s['angle']:.3g} deg "
