@@ -20,8 +20,14 @@ for an inviscid thread), side 4 R0, rho = 1, mu = 0.002, sigma = 1 (Oh =
 mu / sqrt(rho sigma R0) = 0.0063), started with a radial velocity
 perturbation u_r = 0.05 U_c cos(2 pi z / L) (U_c = sqrt(sigma / (rho R0))).
 It thins at z = L/2 and breaks: the drop particles' connected components
-(particles closer than 1.5 dx) are counted over time; the minimum thread
-radius is tracked from the particles within dx of the neck plane.
+(particles closer than 1.5 dx) holding at least 5 % of its particles are
+counted over time, and "broken" needs two or more of them in two consecutive
+samples (a rough interface sheds a few particles now and then: that is no
+breakup); the minimum thread radius is tracked from the particles within dx
+of the neck plane.  Linear theory (inviscid, equal densities, k R0 = 0.70):
+growth rate 0.31 / t_c, t_c = sqrt(rho R0^3 / sigma), so the neck reaches the
+axis after about 8 t_c; the case runs 12 t_c.  Options: pb_factor or
+background_pressure, tvf, and those of the drop cases.
 """
 from __future__ import annotations
 
@@ -29,7 +35,7 @@ import math
 
 import numpy as np
 
-from .cases import Case
+from .cases import Case, _flag
 from .two_phase import PB_FACTOR, _common, _drop_state, _interface, _measure, _observe, _square_build
 
 
@@ -163,6 +169,7 @@ def _viscous_measure(sim, history, opts):
 
 # --------------------------------------------------------------------------- filament
 FIL_R0 = 0.1
+FIL_MIN_PIECE = 0.05  # a piece of the broken thread: at least this fraction of its particles
 
 
 def _time_opts(opts):
@@ -201,7 +208,9 @@ def _filament_build(N, opts):
         "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", "cubic_spline")},
         "phases": {"ambient": {"rho0": rho, "mu": mu}, "drop": {"rho0": rho, "mu": mu}},
         "eos": {"sound_speed": float(opts.get("sound_speed", 10.0 * Uc)),
-                "background_pressure": float(opts.get("pb_factor", PB_FACTOR)) * sigma / (h_factor * dx)},
+                "background_pressure": float(opts.get("background_pressure",
+                                                      float(opts.get("pb_factor", PB_FACTOR)) * sigma / (h_factor * dx))),
+                **({"transport_velocity": True} if _flag(opts.get("tvf", False)) else {})},
         "interface": itf,
         "fluid": [{"shape": {"difference": [{"all": True}, shape]}, "phase": "ambient", "velocity": vout},
                   {"shape": shape, "phase": "drop", "velocity": vin}],
@@ -210,11 +219,12 @@ def _filament_build(N, opts):
 
 
 def _components(x, dx, box, periodic):
-    """Number of connected components of a point set (pairs closer than 1.5 dx), periodic."""
+    """Sizes (particle counts) of the connected components of a point set (pairs
+    closer than 1.5 dx), periodic."""
     from ..kernels.neighbours import build_neighbour_list
 
     if x.shape[0] == 0:
-        return 0
+        return np.zeros(0, dtype=np.int64)
     # Periodic images by explicit copies near the faces (the set is small).
     pts = [x]
     ids = [np.arange(x.shape[0])]
@@ -247,7 +257,8 @@ def _components(x, dx, box, periodic):
         ra, rb = find(a), find(b)
         if ra != rb:
             parent[ra] = rb
-    return len({find(a) for a in range(x.shape[0])})
+    roots = np.array([find(a) for a in range(x.shape[0])])
+    return np.unique(roots, return_counts=True)[1]
 
 
 def _observe_filament(sim, history, opts):
@@ -262,7 +273,10 @@ def _observe_filament(sim, history, opts):
     neck = np.abs(xd[:, 2] - (lo[2] + 0.5 * L)) < dx
     r = np.sqrt((xd[neck, 0] - c0) ** 2 + (xd[neck, 1] - c1) ** 2)
     r_neck = float(r.max() + 0.5 * dx) if r.size else 0.0
-    ncomp = _components(xd, dx, (lo, hi), sim.domain.periodic)
+    # Pieces of the thread: components holding at least FIL_MIN_PIECE of its particles
+    # (a few particles shed from a rough interface are not a breakup).
+    sizes = _components(xd, dx, (lo, hi), sim.domain.periodic)
+    ncomp = int((np.asarray(sizes) >= max(8, FIL_MIN_PIECE * xd.shape[0])).sum()) if xd.shape[0] else 0
     history[-1] = history[-1] + (r_neck, ncomp)
 
 
@@ -270,7 +284,9 @@ def _filament_measure(sim, history, opts):
     t, ca, out, series = _hard_common(sim, history)
     r_neck = np.array([h[9] for h in history])
     ncomp = np.array([h[10] for h in history])
-    broke = np.flatnonzero(ncomp >= 2)
+    # Broken: two or more pieces in two consecutive samples (a transient count is noise).
+    two = ncomp >= 2
+    broke = np.flatnonzero(two[:-1] & two[1:]) if two.size > 1 else np.flatnonzero(two)
     tc = math.sqrt(1.0 * FIL_R0 ** 3 / sim.model.sigma)
     series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist()})
     out.update({

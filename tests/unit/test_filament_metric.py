@@ -1,0 +1,21 @@
+"""The filament case's breakup measure (psph/validate/hard_cases.py)."""
+import numpy as np
+
+from psph.validate.hard_cases import _components
+
+
+def test_component_sizes_periodic_and_strays():
+    dx = 0.1
+    g = np.stack(np.meshgrid(*[np.arange(4)] * 3, indexing="ij"), -1).reshape(-1, 3) * dx  # 64 particles
+    box = (np.zeros(3), np.full(3, 3.0))
+    a = g + 0.2
+    b = g + np.array([0.2, 0.2, 1.5])  # a second piece, 1 length away along z
+    stray = np.array([[2.0, 2.0, 2.0]])
+    sizes = np.sort(_components(np.concatenate([a, b, stray]), dx, box, (True, True, True)))
+    assert sizes.tolist() == [1, 64, 64]
+    # across the periodic face: a piece at the top joins one at the bottom
+    top = g + np.array([0.2, 0.2, 3.0 - 0.35])
+    bottom = g + np.array([0.2, 0.2, 0.0])
+    assert np.sort(_components(np.concatenate([top, bottom]), dx, box, (True, True, True))).tolist() == [128]
+    assert np.sort(_components(np.concatenate([top, bottom]), dx, box, (True, True, False))).tolist() == [64, 64]
+    assert _components(np.zeros((0, 3)), dx, box, (True, True, True)).size == 0
