@@ -83,6 +83,7 @@ def worker(name: str, steps: int, warmup: int) -> dict:
         sim.advance(1e9)
     sim.solver.timers.clear()
     sim.solver.halo.reset_counters()
+    sim.solver.reset_counters()
     comm.barrier()
     t2 = time.perf_counter()
     for _ in range(steps):
@@ -103,6 +104,7 @@ def worker(name: str, steps: int, warmup: int) -> dict:
         "peak_rss_bytes_total": rss_tot, "peak_rss_bytes_per_particle": rss_tot / n,
         "field_bytes_per_particle": sim.P.nbytes_per_particle(),
         "halo_bytes_sent": comm.sum(sim.solver.halo.bytes_sent),
+        "neighbour_list": sim.solver.rebuild_stats(),
     }
 
 
@@ -165,6 +167,8 @@ def _launch(name: str, ranks: int, steps: int, warmup: int, env: dict) -> dict:
 
 
 def main(argv=None) -> int:
+    from .run import rebuild_summary
+
     p = argparse.ArgumentParser(prog="python -m psph bench", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--cases", default="2d,3d", help="comma-separated from: " + ", ".join(CASES))
@@ -249,7 +253,8 @@ def main(argv=None) -> int:
                   f"({r['particle_steps_per_s_per_core']:.3g} per core), speed-up {sp:.2f}x over {ranks[0]} rank(s); "
                   f"warm first step {r['first_step_s']:.2f} s; memory {r['peak_rss_bytes_per_particle']:.0f} B/particle "
                   f"(fields {r['field_bytes_per_particle']} B); halo {100 * r['comm_fraction']:.1f}% of step time; "
-                  f"split: {split}", flush=True)
+                  f"split: {split}"
+                  + (f"; {rebuild_summary(r['neighbour_list'])}" if "neighbour_list" in r else ""), flush=True)
     first = {r["case"]: r for r in reversed(results) if not r.get("cold")}
     for name in ("2d_di", "2d_di_capillary"):
         if "2d_csf" not in first or name not in first or first["2d_csf"]["ranks"] != first[name]["ranks"]:

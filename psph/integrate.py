@@ -19,6 +19,14 @@ Time-step limits (DESIGN.md §4), the minimum is taken and its name reported:
               Gershgorin radius of the SPH Laplacian, psph.physics.diffuse.time_step_limit)
     dt_max    from the config
 Wall particles move with their prescribed velocity.
+
+Ghosts and the neighbour list: a step expects them ready for x^n (the caller,
+psph/simulation.py, either rebuilt them with migration or refreshed the reused
+ones: `Solver.needs_rebuild` / `Solver.begin_step`); the corrector refreshes
+the ghosts for x* (rebuilding only if a particle moved more than half the
+skin since the build).  A step leaves the ghosts in place, stale in the
+fields it changed, for the next step's refresh: the list persists across
+steps (psph/solver.py).
 """
 from __future__ import annotations
 
@@ -61,7 +69,9 @@ class MidpointIntegrator:
         self.last_ch_substeps = 0  # (time.cahn_hilliard: subcycled) Cahn-Hilliard steps in the last step
 
     def step(self, P: Particles, t: float, t_end: float | None = None) -> float:
-        """Advance the real particles by one step; returns dt. Ghosts are stale after."""
+        """Advance the real particles by one step; returns dt.  The solver's ghosts
+        and list must be current for x^n on entry (Solver.begin_step); the ghosts'
+        time-dependent fields are stale after (refreshed at the next step's start)."""
         model, solver = self.model, self.solver
         n = P.n_real
         cont = model.density_method == "continuity"
@@ -72,7 +82,6 @@ class MidpointIntegrator:
         fluid = P.real("kind") == 0
         wall = ~fluid
 
-        solver.prepare(P)
         amax = solver.evaluate(P, a, drho, dC)
         v = P.real("v")
         vmax = float(np.sqrt((v[fluid] ** 2).sum(axis=1).max())) if fluid.any() else 0.0
@@ -132,5 +141,4 @@ class MidpointIntegrator:
         if shift is not None:  # particle shifting hook: x += delta r, Taylor-corrected v (, rho)
             shifting.apply(P, shift)
             self.last_shift_capped = shift.n_capped
-        P.clear_ghosts()
         return dt

@@ -305,6 +305,15 @@ class OpenBoundaries:
             v[zone == b.code] = self.ramp(b, t) * b.velocity
         return v
 
+    def changed_fields(self, P) -> list[str]:
+        """Fields `after_step` may change on existing particles (prescribed x, v, the
+        zone tag, the template fields of buffer particles): a reused halo refreshes
+        them on ghosts at the start of the next step (psph/solver.py)."""
+        names = {"x", "v", "zone", "rho"}
+        for f in self.inflows:
+            names.update(f.template)
+        return [nm for nm in P.field_names() if nm in names and nm != "gid"]
+
     def before_step(self, P) -> None:
         """Remember the zone particles and their positions at the start of the step."""
         zone = P.real("zone")

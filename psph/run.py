@@ -199,7 +199,8 @@ class Runner:
 
     def snapshot(self) -> None:
         path = self.out / f"snap_{self.snap_index:05d}.h5"
-        self.series.write(self.comm, path, self.sim.P, self.fields, self.attrs())
+        with self.sim.wrapped_positions():
+            self.series.write(self.comm, path, self.sim.P, self.fields, self.attrs())
         self.snap_index += 1
         self.diagnostics()
 
@@ -232,8 +233,9 @@ class Runner:
             meta["bubbles"] = self.bubbles.state_dict()
         if self.drop is not None:
             meta["drop"] = self.drop.state_dict()
-        path = write_checkpoint(self.comm, self.ckpt_dir, self.sim.step, self.sim.P, meta,
-                                keep=self.cfg["output"]["keep_checkpoints"])
+        with self.sim.checkpoint_fields():
+            path = write_checkpoint(self.comm, self.ckpt_dir, self.sim.step, self.sim.P, meta,
+                                    keep=self.cfg["output"]["keep_checkpoints"])
         self.last_ckpt_wall = time.perf_counter()
         self.log.info(f"checkpoint {path} (step {self.sim.step}, t = {self.sim.t:.6g} s)")
         return path
@@ -321,7 +323,13 @@ class Runner:
         # (per step of this process: after a restart sim.step counts the earlier segments too)
         self.log.info(f"done: step {sim.step}, t = {sim.t:.6g} s, {wall:.1f} s in the time loop, "
                       f"{n * sim.steps_timed / max(wall, 1e-12):.3g} particle-steps/s on {self.comm.size} rank(s); "
-                      f"time split: {split}; neighbour-list rebuilds inside steps: {sim.solver.n_rebuilds}")
+                      f"time split: {split}; {rebuild_summary(sim.solver.rebuild_stats())}")
+
+
+def rebuild_summary(st: dict) -> str:
+    """One line of neighbour-list reuse statistics (run log, bench)."""
+    return (f"neighbour list: {st['builds'] + st['inner_rebuilds']} builds in {st['steps']} steps "
+            f"({st['steps_per_build']:.1f} steps per build; {st['inner_rebuilds']} of them inside a step)")
 
 
 def estimate(cfg: dict) -> dict:

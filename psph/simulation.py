@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -17,6 +18,11 @@ from .integrate import MidpointIntegrator
 from .model import build_model
 from .scene import generate, load_into, make_particles, model_fields
 from .solver import Solver
+from .state import VECTOR, FieldSpec
+
+# Checkpoint-only field: positions of the last neighbour-list build (Simulation.checkpoint_fields).
+BUILD_FIELD = FieldSpec("x_build", np.dtype(np.float64), VECTOR, "m",
+                        "positions at the last neighbour-list build (checkpoints only; NaN: rebuild)")
 
 
 class SimulationError(RuntimeError):
@@ -67,7 +73,11 @@ class Simulation:
                 else SlabDecomposition.balanced(comm, self.domain, self.P.real("x")[:, d["axis"]], axis=d["axis"],
                                                  min_width=self.radius)
             self.decomp.check(self.radius, periodic=self.domain.periodic[self.decomp.axis])
-            migrate(comm, self.P, self.domain, self.decomp)
+            x_build = self._take_build_positions(state, d)
+            if x_build is None:
+                migrate(comm, self.P, self.domain, self.decomp)
+            # (else: the writer's rank count and slabs; the rows stay where they were,
+            # unmigrated, for restore_build below: the continued run's exact list)
             self.t = state["t"]
             self.step = state["step"]
             self.mass_out = state.get("mass_out", 0.0)
@@ -90,13 +100,17 @@ class Simulation:
         self._migrate = migrate
         self.has_walls = comm.sum(int((self.P.real("kind") == 1).sum())) > 0
         self.solver = Solver(m, comm, self.domain, self.decomp, self.has_walls)
+        if self.open_bc is not None:
+            self.solver.add_step_refresh(self.open_bc.changed_fields(self.P))
+        if particles is not None and x_build is not None:
+            self.solver.restore_build(self.P, x_build)
         self.integrator = MidpointIntegrator(m, self.solver, comm)
         if m.interface == "diffuse" and particles is None and m.relax_time > 0.0:
             t0 = time.perf_counter()
             n_relax = self.solver.relax_colour(self.P, m.relax_time)
             self.log.info(f"diffuse interface: initial colour relaxed over {m.relax_time:g} interface times "
                           f"({n_relax} Cahn-Hilliard steps, particles frozen, {time.perf_counter() - t0:.2f} s)")
-        self.dt = 0.0
+        self.dt = state.get("dt", 0.0) if state is not None else 0.0  # (last step's: the rebuild look-ahead)
         self.rebalance_every = cfg["parallel"]["rebalance_every"]
         self.imbalance_threshold = cfg["parallel"]["imbalance_threshold"]
         self.wall_time_steps = 0.0
@@ -138,7 +152,8 @@ class Simulation:
         """One time step (not past t_end), then outflow, migration, checks."""
         t0 = time.perf_counter()
         t_start = self.t
-        if self.open_bc is not None:
+        self._begin_step()
+        if self.open_bc is not None:  # (after _begin_step: a migration reorders particles)
             self.open_bc.before_step(self.P)
         dt = self.integrator.step(self.P, self.t, t_end)
         self.t += dt
@@ -149,15 +164,69 @@ class Simulation:
             res = self.open_bc.after_step(self.P, t_start, dt, self.decomp, self.comm.rank)
             removed = (res.mass_removed, res.removed)
         self._remove_outflow(removed)
-        tm = time.perf_counter()
-        self._migrate(self.comm, self.P, self.domain, self.decomp)
-        self.solver.timers.add("migrate", time.perf_counter() - tm)
         self._check_finite()
         if self.rebalance_every and self.step % self.rebalance_every == 0 and self.comm.size > 1:
             self.rebalance()
         self.wall_time_steps += time.perf_counter() - t0
         self.steps_timed += 1
         return dt
+
+    def _begin_step(self) -> None:
+        """Ghosts and neighbour list for this step: reuse them (refresh the ghosts)
+        while the list is valid, else migrate (send particles to their owners, wrap
+        periodic positions: deferred to here so that the reused list's indices stay
+        valid) and rebuild (psph/solver.py)."""
+        if self.solver.needs_rebuild(self.P, self.dt):
+            tm = time.perf_counter()
+            self._migrate(self.comm, self.P, self.domain, self.decomp)
+            self.solver.timers.add("migrate", time.perf_counter() - tm)
+            self.solver.begin_step(self.P, rebuild=True)
+        else:
+            self.solver.begin_step(self.P, rebuild=False)
+
+    # ------------------------------------------------------------------ output views
+    @contextmanager
+    def wrapped_positions(self):
+        """Periodic positions wrapped into the box for the time of the block (a
+        snapshot, a diagnostic), then put back bit for bit: between list builds
+        they may stray up to skin/2 outside it, and wrapping them for real would
+        move particles under the reused list."""
+        x = self.P.real("x")
+        saved = x.copy()
+        self.domain.wrap(x)
+        try:
+            yield
+        finally:
+            self.P.real("x")[:] = saved
+
+    @contextmanager
+    def checkpoint_fields(self):
+        """For the time of a checkpoint write: a field 'x_build' with the positions
+        of the last list build (all NaN if the next step rebuilds anyway), so that a
+        restart on the same rank count rebuilds the same list (`restore_build`) and
+        continues bit for bit with a run that was not interrupted."""
+        xb = self.solver.build_positions(self.P)
+        valid = not self.comm.any(xb is None)
+        self.P.add_field(BUILD_FIELD)
+        self.P.real(BUILD_FIELD.name)[:] = xb if valid else np.nan
+        try:
+            yield
+        finally:
+            self.P.remove_field(BUILD_FIELD.name)
+
+    def _take_build_positions(self, state: dict, d: dict):
+        """Restart: the checkpoint's build positions (removed from the particles), if
+        they can be used: written on this rank count with these slabs, and valid on
+        every rank; else None (fresh build after migration)."""
+        if not self.P.has(BUILD_FIELD.name):
+            return None
+        xb = self.P.real(BUILD_FIELD.name).copy()
+        self.P.remove_field(BUILD_FIELD.name)
+        # (bounds for this many ranks: the checkpoint was written on this rank count,
+        # so read_checkpoint gave every rank back exactly its rows, in order)
+        same = bool(d["bounds"]) and len(d["bounds"]) == self.comm.size + 1
+        ok = same and not np.isnan(xb).any()
+        return xb if not self.comm.any(not ok) else None
 
     def rebalance(self, force: bool = False) -> bool:
         from .parallel.decomposition import SlabDecomposition, imbalance

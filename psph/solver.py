@@ -1,9 +1,37 @@
 """One evaluation of the right-hand side: the stages of DESIGN.md §2.
 
-Per time step the ghosts (periodic images, MPI halo copies) and the
-neighbour list are built once, with a radius of support + skin; the second
-(corrector) evaluation refreshes the ghosts' positions and velocities and
-reuses the list as long as no particle has moved more than half the skin.
+Neighbour list and ghosts (a Verlet list, reused across steps).  The ghosts
+(periodic images, MPI halo copies; psph/parallel/halo.py) and the neighbour
+list are built with a radius of support + skin and then kept, step after
+step, as long as no particle has moved more than half the skin since the
+build: two particles then have come closer by at most one skin, so every pair
+inside the support is still in the list (pairs that have left it contribute
+exact zeros).  Between builds the ghosts are refreshed, not rebuilt: the halo
+plan of the build (which source slot goes to which ghost slot, with which
+periodic shift) is replayed for the fields that change in time
+(`step_refresh`: x, v, and rho for the continuity density, C for the diffuse
+interface, what open boundaries reset); fields computed during an evaluation
+(p, V, wall values, colour gradient, phi) are refreshed by the stage that
+computes them, as before; constant fields (m, kind, phase, ...) were copied at
+the build.
+
+The owner of the time loop (psph/simulation.py) asks `needs_rebuild` at the
+start of every step (collective: the global maximum displacement since the
+build, or a changed particle set: `Particles.generation`, bumped by inflow,
+outflow, migration, rebalancing).  Only then does it migrate particles to
+their owners and wrap periodic positions -- both deferred to the rebuild,
+because either would move real particles under the reused list -- and call
+`prepare`.  A particle therefore strays at most skin/2 outside its slab (or
+the periodic box) between builds; the halo radius support + skin covers that.
+Within a step, the corrector also checks the displacement and rebuilds
+without migration if needed (`refresh_positions`); that list is then only
+used for the corrector, and the next step rebuilds with migration (strays
+would otherwise add up beyond what the halo covers).
+
+A reused list has the pairs of the build in the build's order, a fresh one
+those of the current positions: sums differ in round-off.  For a restart to
+continue bit for bit, the checkpoint carries the positions of the last build
+(`build_positions`), and `restore_build` rebuilds the very same list from them.
 
 Stages of an evaluation, each followed by the halo refresh of exactly the
 fields the next stage reads on ghosts:
@@ -46,7 +74,9 @@ class Timers(dict):
 
 
 class Solver:
-    # Fields a ghost needs at build time (all of them are copied at build).
+    # Fields that change during a step and are read on ghosts before any stage
+    # recomputes them: refreshed for the corrector and at the start of a step
+    # that reuses the list (all fields are copied at a build).
     STATE_REFRESH = ["x", "v"]
 
     def __init__(self, model: Model, comm, domain, decomp, has_walls: bool):
@@ -61,7 +91,11 @@ class Solver:
         self.offsets = None
         self.nbr = None
         self.x_build = None
-        self.n_rebuilds = 0
+        self._generation = None  # Particles.generation the list was built for
+        self._pending = False  # a rebuild inside a step (no migration): rebuild next step
+        self.n_rebuilds = 0  # rebuilds inside steps (corrector)
+        self.n_builds = 0  # builds at the start of a step (with migration)
+        self.n_steps = 0  # steps begun (begin_step), for steps per build
         self._wbuf = np.empty(0)
         self._fbuf = np.empty(0)
         self._qbuf = np.empty((0, 3, 3))
@@ -83,6 +117,14 @@ class Solver:
             self.refresh_state.append("C")
             self.refresh_walls = self.refresh_walls + ["C"]
             self.refresh_phi = ["phi", "gC"] if model.interface_form == "stress" else ["phi"]  # (phi: transport)
+        self.step_refresh = list(self.refresh_state)  # (+ open-boundary fields: add_step_refresh)
+
+    def add_step_refresh(self, names) -> None:
+        """Further fields to refresh on ghosts at the start of a reusing step (fields
+        that code outside the integrator changes between steps, e.g. open boundaries)."""
+        for nm in names:
+            if nm not in self.step_refresh:
+                self.step_refresh.append(nm)
 
     def set_decomposition(self, decomp) -> None:
         self.halo.set_decomposition(decomp)
@@ -97,21 +139,103 @@ class Solver:
             P.arrays["x"], P.n_real, P.n, self.model.support + self.model.skin
         )
         self.x_build = P.real("x").copy()
+        self._generation = P.generation
+        self._pending = False
         t2 = time.perf_counter()
         self.timers.add("halo", t1 - t0)
         self.timers.add("neighbours", t2 - t1)
 
+    def list_invalid(self, P: Particles) -> bool:
+        """This rank's list cannot be reused whatever the displacement: never built,
+        the particle set changed since, or a rebuild inside the last step."""
+        return self.nbr is None or self._pending or P.generation != self._generation
+
+    def max_displacement(self, P: Particles) -> float:
+        """Largest distance a real particle of this rank moved since the build."""
+        if P.n_real == 0:
+            return 0.0
+        disp = P.real("x") - self.x_build
+        return float(np.sqrt((disp * disp).sum(axis=1).max()))
+
+    # Look-ahead of the start-of-step check, as a fraction of the last step's dt:
+    # the corrector evaluates half a step further on, and a rebuild there costs a
+    # second one at the next step (see refresh_positions).  0.75 = that half step
+    # with a 50 % margin for a speeding-up flow.  Efficiency only: the corrector's
+    # own check keeps the list correct whatever happens.  Stateless (x, v and the
+    # last dt are in a checkpoint), so a restart takes the same decisions.
+    LOOKAHEAD = 0.75
+
+    def predicted_displacement(self, P: Particles, dt: float) -> float:
+        """max over this rank's real particles of |x - x_build| + LOOKAHEAD dt |v|."""
+        if P.n_real == 0:
+            return 0.0
+        disp = P.real("x") - self.x_build
+        v = P.real("v")
+        d = np.sqrt((disp * disp).sum(axis=1)) + (self.LOOKAHEAD * dt) * np.sqrt((v * v).sum(axis=1))
+        return float(d.max())
+
+    def needs_rebuild(self, P: Particles, dt_last: float = 0.0) -> bool:
+        """Collective: True on every rank if any rank's list is invalid or any
+        particle will have moved more than half the skin since the build by the
+        corrector of this step (predicted with the last step's dt)."""
+        t0 = time.perf_counter()
+        d = math.inf if self.list_invalid(P) else self.predicted_displacement(P, dt_last)
+        rebuild = 2.0 * self.comm.max(d) > self.model.skin
+        self.timers.add("halo", time.perf_counter() - t0)
+        return rebuild
+
+    def begin_step(self, P: Particles, rebuild: bool) -> None:
+        """Start of a step: `prepare` (after the caller's migration) or refresh the
+        time-dependent fields of the reused ghosts."""
+        self.n_steps += 1
+        if rebuild:
+            self.n_builds += 1
+            self.prepare(P)
+            return
+        t0 = time.perf_counter()
+        self.halo.refresh(P, self.step_refresh)
+        self.timers.add("halo", time.perf_counter() - t0)
+
+    def reset_counters(self) -> None:
+        self.n_rebuilds = self.n_builds = self.n_steps = 0
+
+    def rebuild_stats(self) -> dict:
+        """Counters since the last reset: steps, builds, steps per build, rebuilds inside steps."""
+        builds = self.n_builds + self.n_rebuilds
+        return {"steps": self.n_steps, "builds": self.n_builds, "inner_rebuilds": self.n_rebuilds,
+                "steps_per_build": self.n_steps / builds if builds else math.inf}
+
+    # ---------------------------------------------------------- restart
+    def build_positions(self, P: Particles) -> np.ndarray | None:
+        """Positions of the real particles at the last build, if the list is still
+        valid for them (what a checkpoint stores for `restore_build`); else None."""
+        return None if self.list_invalid(P) else self.x_build
+
+    def restore_build(self, P: Particles, x_build: np.ndarray) -> None:
+        """Rebuild the list of a checkpointed run exactly: same particles in the same
+        order (the checkpoint's rows on the writer's rank count, not migrated), at
+        the positions of its last build; then the current positions come back (the
+        next step's refresh sends them to the ghosts)."""
+        x = P.real("x").copy()
+        P.real("x")[:] = x_build
+        self.prepare(P)
+        P.real("x")[:] = x
+        self.x_build = np.array(x_build, copy=True)
+
     def refresh_positions(self, P: Particles) -> None:
         """Corrector stage: new x, v (, rho) on ghosts; rebuild if moved too far."""
         t0 = time.perf_counter()
-        disp = P.real("x") - self.x_build
-        dmax = float(np.sqrt((disp * disp).sum(axis=1).max())) if P.n_real else 0.0
-        dmax = self.comm.max(dmax)
+        dmax = self.comm.max(self.max_displacement(P))
         if 2.0 * dmax > self.model.skin:
+            # No migration inside a step (it would reorder the integrator's arrays):
+            # particles stray further out of their slab than between builds, so
+            # this list serves the corrector only; the next step rebuilds.
+            self.timers.add("halo", time.perf_counter() - t0)
             self.n_rebuilds += 1
-            self.prepare(P)
-        else:
-            self.halo.refresh(P, self.refresh_state)
+            self.prepare(P)  # (times itself: halo, neighbours)
+            self._pending = True
+            return
+        self.halo.refresh(P, self.refresh_state)
         self.timers.add("halo", time.perf_counter() - t0)
 
     def pair_values(self):

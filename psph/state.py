@@ -54,6 +54,11 @@ class Particles:
         self.dim = dim
         self.n_real = 0
         self.n = 0  # real + ghost
+        # Bumped whenever the real set or the ghost section is dropped or
+        # reshaped (clear_ghosts, add_real, keep_real): an index-based structure
+        # built for one generation (a neighbour list, a halo plan) is stale in
+        # any other (psph/solver.py reuses its list across steps on this).
+        self.generation = 0
         self._cap = max(int(capacity), 16)
         self.specs: dict[str, FieldSpec] = {}
         self.arrays: dict[str, np.ndarray] = {}
@@ -73,6 +78,11 @@ class Particles:
             return
         self.specs[spec.name] = spec
         self.arrays[spec.name] = np.zeros(self._shape(spec, self._cap), dtype=spec.dtype)
+
+    def remove_field(self, name: str) -> None:
+        """Unregister a field (e.g. one added only for the time of a checkpoint write)."""
+        del self.specs[name]
+        del self.arrays[name]
 
     def has(self, name: str) -> bool:
         return name in self.arrays
@@ -112,6 +122,7 @@ class Particles:
 
     def clear_ghosts(self) -> None:
         self.n = self.n_real
+        self.generation += 1
 
     def append_ghosts(self, data: dict[str, np.ndarray], count: int) -> slice:
         """Append `count` ghosts; `data` maps field name -> values (others zero)."""

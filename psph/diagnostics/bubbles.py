@@ -383,7 +383,8 @@ class BubbleMonitor(TimedSampler):
         sel = (P.real("kind") == 0) & (P.real("phase") == self.phase)
         if P.has("zone"):
             sel &= P.real("zone") == 0
-        x = P.real("x")
+        x = P.real("x").copy()
+        sim.domain.wrap(x)  # (between neighbour-list builds positions may stray out of the box)
         if self.region is not None:
             sel &= self.region.contains(x)
         idx = np.flatnonzero(sel)

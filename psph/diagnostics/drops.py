@@ -280,7 +280,9 @@ class DropMonitor(TimedSampler):
         else:
             sel &= P.real("phase") == self.phase
         idx = np.flatnonzero(sel)
-        return (P.real("gid")[idx].copy(), P.real("x")[idx].copy(), P.real("m")[idx].copy(),
+        x = P.real("x")[idx].copy()
+        sim.domain.wrap(x)  # (between neighbour-list builds positions may stray out of the box)
+        return (P.real("gid")[idx].copy(), x, P.real("m")[idx].copy(),
                 P.real("rho")[idx].copy(), P.real("v")[idx].copy())
 
     def measure(self, x, vol, mass, v):
