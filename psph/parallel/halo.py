@@ -31,7 +31,10 @@ the values their (just refreshed) sources carry.
 Correctness needs every slab at least `radius` wide (checked at
 construction) and every particle within radius - (what it moved since the last
 migration) of its slab; the caller passes radius = support + skin.  Positions
-slightly outside the slab are fine and are not asserted against.
+slightly outside the slab are fine and are not asserted against: the solver
+keeps a plan over several steps and migrates only when it rebuilds
+(psph/solver.py), so particles stray up to skin/2 out of their slab (and out
+of the periodic box: the shifts of a plan stay those of its build).
 """
 from __future__ import annotations
 
