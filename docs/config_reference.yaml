@@ -101,7 +101,7 @@ parallel:   # domain decomposition
   axis: null   # [-] slab axis; null: the longest (>= 0; <= 2; may be null)
   rebalance_every: 200   # [-] steps between balance checks; 0: never (>= 0)
   imbalance_threshold: 1.1   # [-] rebalance when max/mean particle count exceeds this (>= 1)
-  skin: 0.1   # [-] neighbour-list skin as a fraction of the kernel support (>= 0; <= 1)
+  skin: 0.1   # [-] neighbour-list skin as a fraction of the kernel support; the list and the ghosts are reused over steps until a particle moved half of it (>= 0; <= 1)
 diagnostics:   # optional run-time diagnostics (off unless enabled)
   bubbles:   # bubble diagnostics (psph/diagnostics/bubbles.py): bubbles.csv, bubble_components.csv, detachments.csv, PNG plots in the output folder
     enabled: false   # [-] track bubbles: connected components of gas particles

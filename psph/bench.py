@@ -66,14 +66,17 @@ def case_config(name: str) -> dict:
     }
 
 
-def worker(name: str, steps: int, warmup: int) -> dict:
-    from .config import validate
+def worker(name: str, steps: int, warmup: int, overrides=()) -> dict:
+    from .config import apply_override, validate
     from .parallel.comm import world
     from .simulation import Simulation
 
     comm = world()
     t0 = time.perf_counter()
-    cfg = validate(case_config(name))
+    raw = case_config(name)
+    for o in overrides:
+        apply_override(raw, o)
+    cfg = validate(raw)
     sim = Simulation(cfg, comm)
     t_setup = time.perf_counter() - t0
     t1 = time.perf_counter()
@@ -95,7 +98,8 @@ def worker(name: str, steps: int, warmup: int) -> dict:
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # bytes (Linux: kB)
     rss_tot = comm.sum(rss)
     return {
-        "case": name, "ranks": comm.size, "particles": n, "steps": steps, "wall_time_s": wall,
+        "case": name, "overrides": list(overrides), "ranks": comm.size, "particles": n, "steps": steps,
+        "wall_time_s": wall,
         "particle_steps_per_s": n * steps / wall,
         "particle_steps_per_s_per_core": n * steps / wall / comm.size,
         "time_split_s": timers, "comm_fraction": timers.get("halo", 0.0) / wall if wall else 0.0,
@@ -155,8 +159,10 @@ def dd_speed(directory: str, mbytes: int = 512) -> float:
     return mbytes * 1.048576 / dt
 
 
-def _launch(name: str, ranks: int, steps: int, warmup: int, env: dict) -> dict:
+def _launch(name: str, ranks: int, steps: int, warmup: int, env: dict, overrides=()) -> dict:
     cmd = [sys.executable, "-m", "psph.bench", "--worker", name, "--steps", str(steps), "--warmup", str(warmup)]
+    for o in overrides:
+        cmd += ["--set", o]
     if ranks > 1 or shutil.which("mpirun"):
         cmd = ["mpirun", "-n", str(ranks)] + cmd
     r = subprocess.run(cmd, capture_output=True, text=True, env=env)
@@ -181,6 +187,8 @@ def main(argv=None) -> int:
                    help="instead: snapshot and checkpoint write throughput against dd, 1M particles")
     p.add_argument("--io-particles", type=int, default=1_000_000)
     p.add_argument("--dir", default=None, help="folder for the I/O test files (default: a temporary folder in .)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="config override for every case, e.g. parallel.skin=0.2 (repeatable)")
     p.add_argument("--worker", help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.worker == "io":
@@ -218,7 +226,7 @@ def main(argv=None) -> int:
                 json.dump(results, fh, indent=2)
         return 0
     if a.worker:
-        res = worker(a.worker, a.steps, a.warmup)
+        res = worker(a.worker, a.steps, a.warmup, a.set)
         from .parallel.comm import world
 
         if world().rank == 0:
@@ -243,7 +251,7 @@ def main(argv=None) -> int:
                 results.append(r)
         base = None
         for k in ranks:
-            r = _launch(c, k, a.steps, a.warmup, env)
+            r = _launch(c, k, a.steps, a.warmup, env, a.set)
             results.append(r)
             if k == ranks[0]:
                 base = r

@@ -328,7 +328,10 @@ class Runner:
 
 def rebuild_summary(st: dict) -> str:
     """One line of neighbour-list reuse statistics (run log, bench)."""
-    return (f"neighbour list: {st['builds'] + st['inner_rebuilds']} builds in {st['steps']} steps "
+    n = st["builds"] + st["inner_rebuilds"]
+    if n == 0:
+        return f"neighbour list: no build in {st['steps']} steps (reused throughout)"
+    return (f"neighbour list: {n} builds in {st['steps']} steps "
             f"({st['steps_per_build']:.1f} steps per build; {st['inner_rebuilds']} of them inside a step)")
 
 

@@ -324,7 +324,9 @@ SCHEMA = Section(
                 "axis": Key("int", default=None, nullable=True, min=0, max=2, doc="slab axis; null: the longest"),
                 "rebalance_every": Key("int", default=200, min=0, doc="steps between balance checks; 0: never"),
                 "imbalance_threshold": Key("float", default=1.1, min=1, doc="rebalance when max/mean particle count exceeds this"),
-                "skin": Key("float", default=0.1, min=0, max=1, doc="neighbour-list skin as a fraction of the kernel support"),
+                "skin": Key("float", default=0.1, min=0, max=1,
+                            doc="neighbour-list skin as a fraction of the kernel support; the list and the "
+                                "ghosts are reused over steps until a particle moved half of it"),
             },
             doc="domain decomposition",
         ),
