@@ -3,6 +3,14 @@
 `Simulation` owns the state (particles, t, step), the decomposition, the
 solver and the integrator.  It knows nothing about MPI beyond the `Comm`
 wrapper and nothing about files beyond the `Output` object it is given.
+
+A step begins with the neighbour-list decision (`_begin_step`): reuse the
+list and ghosts of an earlier step, or migrate particles to their owners,
+wrap periodic positions and rebuild (psph/solver.py).  Migration therefore
+happens only at rebuilds, and between them the real particles keep their
+order and may sit up to skin/2 outside their slab or the periodic box:
+snapshots and diagnostics look through `wrapped_positions`, checkpoints
+carry the build positions (`checkpoint_fields`) for an exact restart.
 """
 from __future__ import annotations
 
