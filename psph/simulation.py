@@ -58,6 +58,7 @@ class Simulation:
         self.open_faces = scene.open_faces
         self.radius = m.support + m.skin
         axis = cfg["parallel"]["axis"]
+        x_build = None  # (restart: the checkpointed run's last list build, for restore_build)
         if particles is None:
             # Every rank generated the whole lattice; rank 0 alone feeds the
             # balanced decomposition (a global histogram), then each rank keeps
@@ -110,7 +111,7 @@ class Simulation:
         self.solver = Solver(m, comm, self.domain, self.decomp, self.has_walls)
         if self.open_bc is not None:
             self.solver.add_step_refresh(self.open_bc.changed_fields(self.P))
-        if particles is not None and x_build is not None:
+        if x_build is not None:
             self.solver.restore_build(self.P, x_build)
         self.integrator = MidpointIntegrator(m, self.solver, comm)
         if m.interface == "diffuse" and particles is None and m.relax_time > 0.0:
@@ -157,7 +158,8 @@ class Simulation:
 
     # ------------------------------------------------------------------ stepping
     def advance(self, t_end: float) -> float:
-        """One time step (not past t_end), then outflow, migration, checks."""
+        """One time step (not past t_end): the neighbour-list decision (migration only
+        when it rebuilds), the step, outflow, checks, rebalancing when due."""
         t0 = time.perf_counter()
         t_start = self.t
         self._begin_step()
