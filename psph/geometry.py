@@ -95,7 +95,24 @@ class Difference(Shape):
         return out
 
 
-SHAPE_KEYS = ("box", "sphere", "circle", "cylinder", "union", "difference", "intersection", "all")
+class Where(Shape):
+    """The points where an expression of the coordinates (x, y, z, r; numbers and
+    the whitelisted functions of psph.expressions, no params) is > 0: a perturbed
+    interface, e.g. R0 (1 + 0.1 cos(2 pi z / L)) - sqrt(x^2 + y^2) for a wavy thread."""
+
+    def __init__(self, text: str):
+        from .expressions import compile_expression
+
+        compile_expression(text, {})  # ValueError now, not at the first use
+        self.text = text
+
+    def contains(self, pts):
+        from .expressions import evaluate
+
+        return evaluate(self.text, np.asarray(pts, float)) > 0.0
+
+
+SHAPE_KEYS = ("box", "sphere", "circle", "cylinder", "where", "union", "difference", "intersection", "all")
 
 
 class ShapeError(ValueError):
@@ -141,6 +158,13 @@ def build_shape(spec, dim: int, path: str = "shape") -> Shape:
             raise ShapeError(p, "expected a list of shapes")
         parts = [build_shape(s, dim, f"{p}[{i}]") for i, s in enumerate(body)]
         return {"union": Union, "difference": Difference, "intersection": Intersection}[kind](parts)
+    if kind == "where":
+        if not isinstance(body, str):
+            raise ShapeError(p, f"expected an expression string of x, y, z (inside where > 0), got {body!r}")
+        try:
+            return Where(body)
+        except ValueError as e:
+            raise ShapeError(p, str(e)) from None
     if not isinstance(body, dict):
         raise ShapeError(p, f"expected a mapping, got {body!r}")
     if kind == "box":

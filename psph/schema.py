@@ -23,7 +23,8 @@ PHASE = Section(
 
 FLUID_BLOCK = Section(
     {
-        "shape": Key("any", doc="region filled with particles: {box|sphere|circle|cylinder|union|difference|intersection|all: ...}"),
+        "shape": Key("any", doc="region filled with particles: {box|sphere|circle|cylinder|union|difference|intersection|all: ...}, "
+                                  "or {where: 'expression of x, y, z > 0'} (e.g. a perturbed interface)"),
         "phase": Key("str", doc="name of a phase in 'phases'"),
         "velocity": Key("vector", default=None, nullable=True, length="dim", item=Key("expr"), unit="m/s",
                         doc="initial velocity per component: numbers or expressions in x, y, z, r and params"),
