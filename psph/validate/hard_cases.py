@@ -17,16 +17,20 @@ the circle (radius and Laplace jump reported as for square_drop).
 filament: a 3D liquid thread of radius R0 = 0.1 along z in a periodic box
 (length 9 R0, the fastest-growing Rayleigh-Plateau wavelength about 9.02 R0
 for an inviscid thread), side 4 R0, rho = 1, mu = 0.002, sigma = 1 (Oh =
-mu / sqrt(rho sigma R0) = 0.0063), started with a radial velocity
-perturbation u_r = 0.05 U_c cos(2 pi z / L) (U_c = sqrt(sigma / (rho R0))).
+mu / sqrt(rho sigma R0) = 0.0063), perturbed in its radius (below) or, with
+the option amplitude, started with a radial velocity u_r = amplitude U_c
+cos(2 pi z / L) (U_c = sqrt(sigma / (rho R0))).
 It thins at z = L/2 and breaks: the drop particles' connected components
 (particles closer than 1.5 dx) holding at least 5 % of its particles are
 counted over time, and "broken" needs two or more of them in two consecutive
 samples (a rough interface sheds a few particles now and then: that is no
-breakup); the minimum thread radius is tracked from the particles within dx
-of the neck plane.  Linear theory (inviscid, equal densities, k R0 = 0.70):
-growth rate 0.31 / t_c, t_c = sqrt(rho R0^3 / sigma), so the neck reaches the
-axis after about 8 t_c; the case runs 12 t_c.  Options: pb_factor or
+breakup); the neck radius is the area-equivalent radius of the thread's
+cross-section at z = L/2 (its particles in the slab |z - L/2| < dx).  The
+default start is a thread at rest with the radius R0 (1 + 0.1 cos(2 pi z / L))
+(option shape_amplitude; 0: a straight cylinder) and no velocity (option
+amplitude: the radial velocity above, in units of U_c).  Linear theory (inviscid, equal densities, k R0 = 0.70):
+growth rate 0.31 / t_c, t_c = sqrt(rho R0^3 / sigma): from 0.1 R0 the neck
+reaches the axis after about ln(10) / 0.31 = 7.4 t_c; the case runs 12 t_c.  Options: pb_factor or
 background_pressure, tvf, and those of the drop cases.
 """
 from __future__ import annotations
@@ -169,6 +173,7 @@ def _viscous_measure(sim, history, opts):
 
 # --------------------------------------------------------------------------- filament
 FIL_R0 = 0.1
+FIL_SHAPE = 0.1  # initial radius perturbation eps: R = R0 (1 + eps cos(2 pi z / L))
 FIL_MIN_PIECE = 0.05  # a piece of the broken thread: at least this fraction of its particles
 
 
@@ -188,7 +193,8 @@ def _filament_build(N, opts):
     side = round(side / dx) * dx
     rho, mu, sigma = 1.0, float(opts.get("mu", 0.002)), 1.0
     Uc = math.sqrt(sigma / (rho * R0))
-    amp = float(opts.get("amplitude", 0.05)) * Uc
+    amp = float(opts.get("amplitude", 0.0)) * Uc
+    eps = float(opts.get("shape_amplitude", FIL_SHAPE))
     c = side / 2
     rr = f"sqrt((x - {c})**2 + (y - {c})**2)"
     # u_r = amp cos(2 pi z / L) r / R0 inside (a smooth radial field, zero on the axis),
@@ -197,7 +203,9 @@ def _filament_build(N, opts):
     prof_out = f"{amp} * cos(2 * pi * z / {L}) * {R0} / ({rr})**2"
     vin = [f"{prof_in} * (x - {c})", f"{prof_in} * (y - {c})", "0"]
     vout = [f"{prof_out} * (x - {c})", f"{prof_out} * (y - {c})", "0"]
-    shape = {"cylinder": {"center": [c, c, 0.0], "axis": 2, "radius": R0}}
+    # The thread R(z) = R0 (1 + eps cos(2 pi z / L)): thinnest at z = L/2, where the neck is measured.
+    shape = ({"where": f"{R0} * (1 + {eps} * cos(2 * pi * z / {L})) - {rr}"} if eps > 0 else
+             {"cylinder": {"center": [c, c, 0.0], "axis": 2, "radius": R0}})
     h_factor = float(opts.get("h_factor", 1.3))
     itf = _interface(opts, sigma, dx)
     itf["liquid"] = "drop"
@@ -270,9 +278,11 @@ def _observe_filament(sim, history, opts):
     c0, c1 = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
     L = hi[2] - lo[2]
     xd = x[drop]
-    neck = np.abs(xd[:, 2] - (lo[2] + 0.5 * L)) < dx
-    r = np.sqrt((xd[neck, 0] - c0) ** 2 + (xd[neck, 1] - c1) ** 2)
-    r_neck = float(r.max() + 0.5 * dx) if r.size else 0.0
+    # Neck radius: the area-equivalent radius of the thread's cross-section at z = L/2,
+    # from the count of its particles in the slab |z - L/2| < dx (each one dx^3):
+    # robust against a stray particle, where the outermost particle's radius is not.
+    n_slab = int((np.abs(xd[:, 2] - (lo[2] + 0.5 * L)) < dx).sum())
+    r_neck = math.sqrt(n_slab * dx * dx / (2.0 * math.pi))
     # Pieces of the thread: components holding at least FIL_MIN_PIECE of its particles
     # (a few particles shed from a rough interface are not a breakup).
     sizes = _components(xd, dx, (lo, hi), sim.domain.periodic)
