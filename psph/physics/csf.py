@@ -101,8 +101,9 @@ def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
 
 
 @njit(cache=True, fastmath=False)
-def volume_stress(n_all, kind, vol, cn, sigma, dim, q_out, per_length=True):
-    """V_i^2 Pi_i for every particle i < n_all (real and ghost); 0 for walls and n = 0.
+def volume_stress(n_all, kind, vol, cn, sigma, dim, q_out, per_length=True, walls=False):
+    """V_i^2 Pi_i for every particle i < n_all (real and ghost); 0 where n = 0, and for walls
+    unless walls (the diffuse interface: walls carry the gradient of their wetting colour).
     per_length (CSF, Eq. 2): Pi = sigma / |n| (|n|^2 / d I - n n); otherwise
     (diffuse interface, psph.physics.diffuse Eq. 4, n = grad C, sigma = kappa):
     Pi = sigma (|n|^2 / d I - n n)."""
@@ -110,7 +111,7 @@ def volume_stress(n_all, kind, vol, cn, sigma, dim, q_out, per_length=True):
         for a in range(3):
             for b in range(3):
                 q_out[i, a, b] = 0.0
-        if kind[i] != 0:
+        if kind[i] != 0 and not walls:
             continue
         nn = 0.0
         for d in range(dim):

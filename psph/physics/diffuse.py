@@ -107,9 +107,30 @@ def colour_derivatives(n_query, offsets, nbr, f, x, kind, C, vol, kid, h, dim, f
         lap_out[i] = 0.0
         for d in range(dim):
             grad_out[i, d] = 0.0
-        if kind[i] != 0:
-            continue
         ci = C[i]
+        if kind[i] != 0:
+            # a wall: grad C of its wetting colour (fluid and wall neighbours), for its
+            # Korteweg stress in the force's pair sum (stress form); no lap C
+            g0 = 0.0
+            g1 = 0.0
+            g2 = 0.0
+            for k in range(offsets[i], offsets[i + 1]):
+                j = nbr[k]
+                fk = f[k]
+                if fk == 0.0:
+                    continue
+                s = vol[j] * (C[j] - ci) * fk
+                g0 += s * (x[i, 0] - x[j, 0])
+                if dim > 1:
+                    g1 += s * (x[i, 1] - x[j, 1])
+                if dim > 2:
+                    g2 += s * (x[i, 2] - x[j, 2])
+            grad_out[i, 0] = g0
+            if dim > 1:
+                grad_out[i, 1] = g1
+            if dim > 2:
+                grad_out[i, 2] = g2
+            continue
         lap = 0.0
         g0 = 0.0
         g1 = 0.0
@@ -263,7 +284,7 @@ def force_and_transport(n_query, offsets, nbr, f, x, kind, m, q, C, phi, rho, vo
         for k in range(offsets[i], offsets[i + 1]):
             j = nbr[k]
             fk = f[k]
-            if fk == 0.0 or kind[j] != 0:
+            if fk == 0.0:
                 continue
             x0 = x[i, 0] - x[j, 0]
             x1 = x[i, 1] - x[j, 1] if dim > 1 else 0.0
@@ -271,6 +292,14 @@ def force_and_transport(n_query, offsets, nbr, f, x, kind, m, q, C, phi, rho, vo
             g0 = fk * x0
             g1 = fk * x1
             g2 = fk * x2
+            if kind[j] != 0:
+                # a wall neighbour: its Korteweg stress (stress form) closes the kernel
+                # support at the wall; no transport through it, no phi (potential form)
+                if stress:
+                    acc0 += (q[i, 0, 0] + q[j, 0, 0]) * g0 + (q[i, 0, 1] + q[j, 0, 1]) * g1 + (q[i, 0, 2] + q[j, 0, 2]) * g2
+                    acc1 += (q[i, 1, 0] + q[j, 1, 0]) * g0 + (q[i, 1, 1] + q[j, 1, 1]) * g1 + (q[i, 1, 2] + q[j, 1, 2]) * g2
+                    acc2 += (q[i, 2, 0] + q[j, 2, 0]) * g0 + (q[i, 2, 1] + q[j, 2, 1]) * g1 + (q[i, 2, 2] + q[j, 2, 2]) * g2
+                continue
             dphi = phi[j] - pi
             if stress:
                 acc0 += (q[i, 0, 0] + q[j, 0, 0]) * g0 + (q[i, 0, 1] + q[j, 0, 1]) * g1 + (q[i, 0, 2] + q[j, 0, 2]) * g2
