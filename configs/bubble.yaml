@@ -14,10 +14,14 @@
 #               the orifice's axis at x = y = 4.5 mm (between lattice rows:
 #               12 lattice points across, 3.0 mm^2 against pi mm^2)
 #
-# Result (measured, 2 ranks on the shared 2-core machine): the bubble grows
-# at Q and has NOT detached by the end time with either surface-tension model
-# (numbers below).  Do not read the run as a validation of the detachment
-# volume: it shows growth at the right rate and the failure mode.
+# Result (measured, 2 ranks on the shared 2-core machine, after the wetting
+# fix of the diffuse stress form, 7925a3c): the bubble grows at Q, keeps a
+# gas-like colour and a foot that stops widening at 2.2 mm (orifice 1 mm),
+# but has NOT detached by the end time (45 ms, 73 mm^3, past both
+# references; numbers below); CSF does not detach either.  Do not read the
+# run as a validation of the detachment volume: it shows growth at the right
+# rate and the failure mode.  bubble_summary.txt next to this file is the
+# summary the default run printed.
 #
 # Choices and why:
 # - periodic sides, 9 mm (2 bubble diameters): as in bubble2d.yaml, side walls
@@ -35,9 +39,18 @@
 #   0.1, a 2 ms smooth start of the inflow and the outlet: as in bubble2d.yaml
 #   (the recipe of bubble_rest and of the 2D run).
 # - interface.model diffuse with contact_angle 30 (angle through the water: a
-#   water-wetted plate, docs/model.md, physics/diffuse.py wall_colour) and
-#   mobility 5e-6 (the automatic one, 7.1e-6, set a Cahn-Hilliard step limit
-#   just under the acoustic one).  Width eps = h = 0.65 mm.
+#   water-wetted plate, docs/model.md, physics/diffuse.py wall_colour; the
+#   sign was checked: scripts/sessile_bubble.py, docs/validation.md).
+# - width 0.35 mm (0.7 dx; the default is h = 0.65 mm, a third of the bubble's
+#   radius at 10 ms) and mobility 1e-6 (1/5 of the acoustic rule's 5-7e-6):
+#   with eps = h and M = 5e-6 the gas of the bubble drifted to a liquid-like
+#   colour (median C -0.27 at 5 ms, +0.29 at 35 ms: Cahn-Hilliard
+#   dissolution of a bubble ~3 eps across, time scale R^3 / (M sigma eps) ~
+#   the run); with these two it stays at -0.5 .. -0.73 to 45 ms.  A smaller M
+#   also slows the wetting's motion of the contact line (no-slip plate: it
+#   moves by Cahn-Hilliard diffusion only).
+# - end 45 ms (the 35 ms of the first draft ended before any neck could form;
+#   the bubble's top is 1.6 mm below the free surface at 45 ms).
 # - the inflow buffer fills the whole bore of the plate up to its top face
 #   (z = 0): the injected gas enters the pool with C = -1.  With a free
 #   bore of 1 mm above the buffer (first attempt) the wetting bore walls
@@ -54,7 +67,8 @@
 #   orifice's 1 mm: a dome on a widening foot, no neck; stopped at 18 ms.
 #   Expected for 90 deg wetting: the line is not pinned, and a quasi-static
 #   bubble with a 90 deg contact line leaves only at ~200 mm^3.
-# - diffuse, 30 deg, the default (the main command, 35 ms):
+# - diffuse, 30 deg, eps = h, M = 5e-6, before the wetting fix (the previous
+#   default, 35 ms):
 #     t [ms]          5     10    15    20    25    30    35
 #     V [mm^3]        5.4   14.4  22.1  30.6  40.0  46.9  56.1
 #     height [mm]     1.23  2.20  3.23  4.04  4.52  4.85  5.49
@@ -68,26 +82,48 @@
 #   (equivalent radius 1.57 mm at z = 2.75 mm against 2.15 mm in the head and
 #   2.8 mm in the foot) but no pinch-off: the bubble reaches the surface
 #   before its neck closes.
+# - the same two settings after the wetting fix (7925a3c), one rank, to 8 ms:
+#   M = 1e-6, eps = h: foot 1.52 / 1.75 mm at 5 / 8 ms, gas median C -0.29 /
+#   -0.36; M = 1e-6, eps = 0.35 mm: foot 1.45 / 1.52 mm, C -0.51 / -0.65,
+#   1.3 mm taller at 8 ms: the latter is the default.
+# - the default (the main command, wetting fix, eps 0.35 mm, M 1e-6, 45 ms):
+#     t [ms]          5     10    15    20    25    30    35    40    45
+#     V [mm^3]        5.9   14.9  22.4  30.9  41.0  47.5  56.4  64.1  73.1
+#     height [mm]     1.25  2.33  3.53  3.94  4.54  4.83  5.40  5.55  5.88
+#     foot r [mm]     1.41  1.66  1.91  2.04  2.13  2.21  2.20  2.20  2.18
+#     gas median C   -0.50 -0.63 -0.59 -0.60 -0.64 -0.67 -0.68 -0.69 -0.73
+#   the foot stops widening at 2.2 mm from 30 ms on (it kept spreading
+#   before the fix) and the gas stays gas-coloured, but the bubble is a
+#   column 4.5 mm across on that foot, equivalent radius 2.05 mm at z =
+#   1.25 mm against 2.29 at z = 0.25 and 2.75 mm at 45 ms: no neck, NO
+#   detachment (bubble_summary.txt: "no detachment yet").  39 min 23 s on 2
+#   ranks (load average 5-6: the 2 cores shared with other
+#   processes), 11,834 steps, 4.0e4 particle-steps/s.
 #
 # Why it does not detach here: the contact line is not held at the orifice.
-# CSF has no wetting model; the diffuse wetting works on a scale of eps =
-# 0.65 mm, a third of the bubble's radius at 10 ms (the 3D filament case of
-# docs/validation.md did not thin at R0 = 3 eps either), so the gas keeps a
-# colour well above -1 and the wetting does not keep the foot at 1 mm.  A
+# CSF has no wetting model.  The diffuse wetting now acts (a 2D sessile gas
+# bubble on a 30 deg wall closes to 49 deg through the liquid, it stayed at
+# 83 before the fix) but slowly: the contact line moves by Cahn-Hilliard
+# diffusion on a no-slip plate, over many capillary times (~10 ms each at
+# R = 2 mm), against a growth time of 25 ms; at 4 particles across the
+# orifice the foot (2.2 mm) is 2 spacings wider than the orifice and the
+# retaining line force 2 pi r_foot sigma needs ~100 mm^3 of buoyancy (Tate
+# with the foot for the orifice): more than the 7.5 mm pool can hold.  A
 # finer spacing (bubble_hires.yaml: 10 across the orifice, eps = 0.26 mm) is
 # the remedy; 2 cores cannot afford it in 30 minutes.
 #
 # Cost (python -m psph check configs/bubble.yaml): 7,844 particles (6,852
-# fluid, 992 wall), ~8,300 steps to 35 ms, 6.5e7 particle-steps; measured
-# 4.1e4 particle-steps/s on 2 ranks with the cores shared by 6 other
-# processes: 31 min 2 s for the whole default run (9,313 steps to 35 ms);
-# 8e4 particle-steps/s on idle cores (a 300-step test): ~15 min.
+# fluid, 992 wall); 11,834 steps to 45 ms, 9.2e7 particle-steps; measured
+# 4.0e4 particle-steps/s on 2 ranks with the cores shared (load average
+# 5-6): 39 min 23 s for the whole default run (35 ms, the earlier end: 31 min
+# 2 s at load 8); 5-7e4 particle-steps/s on ONE rank at load ~3 (the 8 ms
+# tests); 8e4 on 2 idle cores (a 300-step test): ~19 min for 45 ms.
 # Run it:
 #   mpirun -n 2 python -m psph configs/bubble.yaml
 #   (outputs in runs/bubble: bubbles.csv, detachments.csv, bubble_summary.txt,
 #   bubbles.png, bubble_last.png, snap_*.h5, particles.xdmf)
 #   --set interface.model=csf            the CSF model (neutral walls)
-#   --set time.end=0.06                  longer (about 1 min of wall time per ms)
+#   --set time.end=0.035                 shorter (about 0.9 min of wall time per ms here)
 #   --set params.Q=3.333e-6              another flow rate
 #
 # References (VALIDATION.md): Davidson & Schueler V = 1.378 Q^1.2 g^-0.6 =
@@ -125,7 +161,8 @@ interface:
   sigma: 0.072
   liquid: water
   contact_angle: 30.0
-  mobility: 5.0e-6
+  width: 3.5e-4       # eps = 0.7 dx (not h = 0.65 mm): a sharper colour in a bubble ~3 h across (header)
+  mobility: 1.0e-6    # 1/5 of the acoustic rule's: slows the dissolution of the small bubble (header)
 body_force: [0.0, 0.0, -9.81]
 fluid:
   - shape: {box: {lo: [0.0, 0.0, 0.0], hi: [0.009, 0.009, 0.0075]}}
@@ -158,7 +195,7 @@ diagnostics:
     orifice: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.00125, axis: 2, lo: 0.0, hi: 0.0005}}
     every: 2.5e-4
 time:
-  end: 0.035
+  end: 0.045
 output:
   snapshot_every: 0.001
   fields: [gid, x, v, rho, p, kind, phase, zone, C]
