@@ -128,6 +128,53 @@ def test_wall_colour_wetting_condition():
         assert C[1] == 0.3
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_stress_force_of_a_uniform_stress_vanishes_at_a_wall(dim):
+    """A linear colour field continued into a wall (as the wetting colour continues the
+    profile) has a uniform grad C, hence a uniform Korteweg stress: no capillary force on a
+    fluid particle next to the wall.  The walls must take part in the stress sum with their
+    own stress; without them the one-sided sum left a force ~ Pi / h that pushed the
+    interface against the wetting condition (a gas bubble on a wall set at 30 degrees
+    through the liquid stayed at 83; 49 and relaxing with the walls in: docs/validation.md)."""
+    from psph.kernels.neighbours import build_neighbour_list
+    from psph.kernels.smoothing import KERNELS, pair_wf
+    from psph.physics import csf
+
+    kid = list(KERNELS).index("wendland_c2")
+    dx, h = 0.1, 0.13
+    ax = (np.arange(-7, 8) + 0.5) * dx
+    pts = np.stack(np.meshgrid(*([ax] * dim), indexing="ij"), axis=-1).reshape(-1, dim)
+    q0 = np.zeros(dim)
+    q0[-1] = 0.5 * dx  # the query: first fluid row above the wall face at 0
+    i0 = int(np.argmin(((pts - q0) ** 2).sum(axis=1)))
+    pts = np.ascontiguousarray(np.concatenate([pts[i0:i0 + 1], np.delete(pts, i0, axis=0)]))
+    n = pts.shape[0]
+    kind = (pts[:, -1] < 0.0).astype(np.int8)  # walls below the face
+    offsets, nbr = build_neighbour_list(pts, n, n, 2 * h)
+    w, f = pair_wf(kid, dim, h, pts, offsets, nbr, n)
+    grad = np.array([0.5, -0.2, 0.3][:dim])
+    C = 0.1 + pts @ grad
+    vol = np.full(n, dx ** dim)
+    gC = np.zeros((n, dim))
+    diffuse.colour_derivatives(n, offsets, nbr, f, pts, kind, C, vol, kid, h, dim, 0, np.empty(n), gC)
+    near = nbr[offsets[0]:offsets[1]]
+    assert kind[0] == 0 and kind[near].any()  # a fluid particle with walls in its support
+    assert np.abs(gC[near] - gC[0]).max() < 1e-12 * np.abs(gC[0]).max()  # walls included: uniform grad C
+    q = np.zeros((n, 3, 3))
+    zeros = np.zeros(n)
+    a_one = np.zeros((1, dim))  # walls left out of the stress (CSF's convention): a one-sided sum
+    csf.volume_stress(n, kind, vol, gC, 1.0, dim, q, False)
+    diffuse.force_and_transport(1, offsets, nbr, f, pts, kind, vol.copy(), q, C, zeros, np.ones(n), vol, kid, h,
+                                dim, 0, True, 0.0, a_one, np.empty(1))
+    a = np.zeros((1, dim))
+    csf.volume_stress(n, kind, vol, gC, 1.0, dim, q, False, True)
+    diffuse.force_and_transport(1, offsets, nbr, f, pts, kind, vol.copy(), q, C, zeros, np.ones(n), vol, kid, h,
+                                dim, 0, True, 0.0, a, np.empty(1))
+    scale = float(np.abs(a_one).max())
+    assert scale > 1e-3  # the one-sided sum is far from zero
+    assert np.abs(a).max() < 1e-9 * scale, (a, a_one)
+
+
 def test_potential_force_vanishes_for_uniform_phi():
     """-C grad phi with uniform phi: no force, and no Cahn-Hilliard flux either."""
     x = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]])
