@@ -85,6 +85,11 @@ interface:
   sigma: sigma
   liquid: drop
   form: stress
+  # (diffuse only; csf ignores it) Cahn-Hilliard mobility M = 0.003 eps^2 / mu_m with eps = h:
+  # the code's automatic mobility (the largest the acoustic step allows) dissolves the drop
+  # (2D, 12 per diameter: -63 % of its volume over G t = 5; this value: -7 %;
+  # docs/validation.md, "Shear drop"); M ~ eps^2 is the sharp-interface scaling.
+  mobility: "0.003*h*h/mu_m"
 fluid:
   # shapes take numbers only (no expressions): centre (LR a / 2, 0, WR a / 2), radius a -- edit with a, LR, WR
   - shape: {difference: [{all: true}, {sphere: {center: [3.0, 0.0, 2.0], radius: 1.0}}]}
