@@ -46,3 +46,20 @@ def test_compare_bad_input_runs_nothing(tmp_path, capsys):
     assert main(["compare", CFG, "--out", str(out), "--set-diffuse", "interface.widht=1"]) == 2
     assert "widht" in capsys.readouterr().err
     assert not (out / "csf" / "drops.csv").exists()
+
+
+def test_compare_bubble_scene_table(tmp_path):
+    """The bubble rows: a short run has no detachment; the table says so with the
+    references of the scene (2D: the quasi-static area) and no invented numbers."""
+    out = tmp_path / "cmp"
+    rc = main(["compare", "configs/bubble2d.yaml", "--models", "csf", "--max-steps", "3", "--out", str(out),
+               "--set", "diagnostics.bubbles.every=1e-9"])
+    assert rc == 0
+    rep = json.loads((out / "report.json").read_text())
+    q = {r["quantity"]: r for r in rep["table"]}
+    assert q["detachments"]["values"]["csf"] == 0
+    first = next(r for name, r in q.items() if name.startswith("first detached volume"))
+    s = json.loads((out / "csf" / "bubble_summary.json").read_text())
+    assert first["reference"] == pytest.approx(next(iter(s["references"].values())))
+    assert first["values"]["csf"] != first["values"]["csf"]  # NaN: nothing detached
+    assert (out / "compare_bubbles.png").exists()
