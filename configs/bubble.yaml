@@ -99,6 +99,10 @@
 #   detachment (bubble_summary.txt: "no detachment yet").  39 min 23 s on 2
 #   ranks (load average 5-6: the 2 cores shared with other
 #   processes), 11,834 steps, 4.0e4 particle-steps/s.
+# - the default with a free-slip plate (--set walls.0.slip=free_slip, to 35 ms,
+#   session 4, 22.7 min on 2 loaded ranks): 14.4 / 30.3 / 47.0 / 56.0 mm^3 at
+#   10 / 20 / 30 / 35 ms, 5.19 mm tall: the same as no-slip to a few per
+#   cent; the contact line's mobility is not what holds the bubble.
 #
 # Why it does not detach here: the contact line is not held at the orifice.
 # CSF has no wetting model.  The diffuse wetting now acts (a 2D sessile gas
