@@ -22,9 +22,10 @@ the option amplitude, started with a radial velocity u_r = amplitude U_c
 cos(2 pi z / L) (U_c = sqrt(sigma / (rho R0))).
 It thins at z = L/2 and breaks: the drop particles' connected components
 (particles closer than 1.5 dx) holding at least 5 % of its particles are
-counted over time, and "broken" needs two or more of them in two consecutive
-samples (a rough interface sheds a few particles now and then: that is no
-breakup); the neck radius is the area-equivalent radius of the thread's
+counted over time, and "broken" needs, in two consecutive samples, two or
+more of them or an empty neck slab (one wavelength in the periodic box
+pinches into one drop joined across z = 0 / L; a rough interface sheds a few
+particles now and then: that is no breakup); the neck radius is the area-equivalent radius of the thread's
 cross-section at z = L/2 (its particles in the slab |z - L/2| < dx).  The
 default start is a thread at rest with the radius R0 (1 + 0.1 cos(2 pi z / L))
 (option shape_amplitude; 0: a straight cylinder) and no velocity (option
@@ -294,9 +295,11 @@ def _filament_measure(sim, history, opts):
     t, ca, out, series = _hard_common(sim, history)
     r_neck = np.array([h[9] for h in history])
     ncomp = np.array([h[10] for h in history])
-    # Broken: two or more pieces in two consecutive samples (a transient count is noise).
-    two = ncomp >= 2
-    broke = np.flatnonzero(two[:-1] & two[1:]) if two.size > 1 else np.flatnonzero(two)
+    # Broken: in two consecutive samples, two or more pieces, or no thread particle left
+    # in the neck slab (one wavelength in a periodic box pinches into ONE drop, joined
+    # across z = 0 / L: the piece count alone never sees that breakup).
+    cut = (ncomp >= 2) | (r_neck <= 0.0)
+    broke = np.flatnonzero(cut[:-1] & cut[1:]) if cut.size > 1 else np.flatnonzero(cut)
     tc = math.sqrt(1.0 * FIL_R0 ** 3 / sim.model.sigma)
     series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist()})
     out.update({
