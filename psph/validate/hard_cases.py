@@ -291,15 +291,20 @@ def _observe_filament(sim, history, opts):
     history[-1] = history[-1] + (r_neck, ncomp)
 
 
+def _breakup_samples(ncomp, r_neck) -> np.ndarray:
+    """Indices of the samples at which the thread counts as broken: in that sample and
+    the next, two or more pieces, or no thread particle left in the neck slab (one
+    wavelength in a periodic box pinches into ONE drop, joined across z = 0 / L: the
+    piece count alone never sees that breakup).  One bad sample is noise."""
+    cut = (np.asarray(ncomp) >= 2) | (np.asarray(r_neck, float) <= 0.0)
+    return np.flatnonzero(cut[:-1] & cut[1:]) if cut.size > 1 else np.flatnonzero(cut)
+
+
 def _filament_measure(sim, history, opts):
     t, ca, out, series = _hard_common(sim, history)
     r_neck = np.array([h[9] for h in history])
     ncomp = np.array([h[10] for h in history])
-    # Broken: in two consecutive samples, two or more pieces, or no thread particle left
-    # in the neck slab (one wavelength in a periodic box pinches into ONE drop, joined
-    # across z = 0 / L: the piece count alone never sees that breakup).
-    cut = (ncomp >= 2) | (r_neck <= 0.0)
-    broke = np.flatnonzero(cut[:-1] & cut[1:]) if cut.size > 1 else np.flatnonzero(cut)
+    broke = _breakup_samples(ncomp, r_neck)
     tc = math.sqrt(1.0 * FIL_R0 ** 3 / sim.model.sigma)
     series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist()})
     out.update({

@@ -19,3 +19,16 @@ def test_component_sizes_periodic_and_strays():
     assert np.sort(_components(np.concatenate([top, bottom]), dx, box, (True, True, True))).tolist() == [128]
     assert np.sort(_components(np.concatenate([top, bottom]), dx, box, (True, True, False))).tolist() == [64, 64]
     assert _components(np.zeros((0, 3)), dx, box, (True, True, True)).size == 0
+
+
+def test_breakup_rule():
+    from psph.validate.hard_cases import _breakup_samples
+
+    r = np.array([0.09, 0.05, 0.02, 0.0, 0.0, 0.0])
+    one = np.ones(6, int)
+    assert _breakup_samples(one, r)[0] == 3          # empty neck slab, twice in a row
+    blip = np.array([0.09, 0.0, 0.08, 0.07, 0.06, 0.05])
+    assert _breakup_samples(one, blip).size == 0     # one empty sample is noise
+    pieces = np.array([1, 2, 1, 2, 2, 2])
+    assert _breakup_samples(pieces, np.full(6, 0.05))[0] == 3
+    assert _breakup_samples(one, np.full(6, 0.05)).size == 0
