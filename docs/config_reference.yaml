@@ -111,6 +111,7 @@ diagnostics:   # optional run-time diagnostics (off unless enabled)
     orifice: null   # [-] shape: a component with a particle inside is the bubble attached to the orifice; null: no attached bubble (no detachment detection) (may be null)
     link: 1.5   # [dx] particles closer than link * dx belong to one component (> 0)
     min_particles: 3   # [-] components with fewer particles are ignored (>= 1)
+    min_detached_fraction: 0.2   # [-] a piece that leaves the attached bubble is a detached bubble only if it holds at least this fraction of the attached bubble's particles; smaller pieces (gas shed by the interface) are counted as shed, not as bubbles (>= 0; <= 1)
     every: null   # [s] simulated time between samples; null: output.snapshot_every / 10 (> 0; may be null)
     plot: true   # [-] write bubbles.png and a picture of the gas at each detachment (matplotlib; skipped with a message when it is missing)
   drop:   # drop diagnostics (psph/diagnostics/drops.py): drops.csv, drops.png in the output folder

@@ -109,6 +109,10 @@ BUBBLES = Section(
         "link": Key("float", default=1.5, gt=0, unit="dx",
                     doc="particles closer than link * dx belong to one component"),
         "min_particles": Key("int", default=3, min=1, doc="components with fewer particles are ignored"),
+        "min_detached_fraction": Key("float", default=0.2, min=0.0, max=1.0,
+                                     doc="a piece that leaves the attached bubble is a detached bubble only if it "
+                                         "holds at least this fraction of the attached bubble's particles; smaller "
+                                         "pieces (gas shed by the interface) are counted as shed, not as bubbles"),
         "every": Key("float", default=None, nullable=True, gt=0, unit="s",
                      doc="simulated time between samples; null: output.snapshot_every / 10"),
         "plot": Key("bool", default=True,

@@ -19,7 +19,9 @@ The pure functions work on plain arrays (tests use synthetic particle sets):
   the lattice "surface" half a spacing outside the outer particles;
 * :class:`DetachmentTracker` -- between two samples, a component that is not
   attached to the orifice and whose particles (by global id) were mostly in
-  the attached component at the previous sample has just detached: the event
+  the attached component at the previous sample has just detached, if it
+  holds at least ``min_detached_fraction`` of that component's particles
+  (smaller pieces are gas shed by the interface, counted, not bubbles): the event
   records the time, volume, area and equivalent diameter; successive events
   give the bubbling period and frequency.
 
@@ -196,7 +198,14 @@ class Detachment:
 class DetachmentTracker:
     """Detachment events from a sequence of component sets (see the module docstring)."""
 
-    def __init__(self):
+    def __init__(self, min_fraction: float = 0.0):
+        # A piece that leaves the attached bubble counts as a detached bubble
+        # only if it carries at least min_fraction of the attached bubble's
+        # particles at the previous sample: single gas particles and small
+        # clusters shed by the noisy gas of a 1000:1 interface are not
+        # bubbles (they are counted in `shed`).
+        self.min_fraction = float(min_fraction)
+        self.shed = 0
         self.prev_attached = np.zeros(0, dtype=np.int64)
         self.prev_detached: list[np.ndarray] = []
         self.prev_t = float("nan")
@@ -211,6 +220,9 @@ class DetachmentTracker:
             from_det = max((int(np.isin(c.gids, d, assume_unique=True).sum()) for d in self.prev_detached),
                            default=0)
             if from_att > 0.5 * c.gids.size and from_att > from_det:
+                if c.gids.size < self.min_fraction * self.prev_attached.size:
+                    self.shed += 1
+                    continue
                 period = t - self.events[-1].t if self.events else float("nan")
                 ev = Detachment(index=len(self.events), t=t, t_prev=self.prev_t, volume=c.volume, area=c.area,
                                 d_eq=c.d_eq, centroid=c.centroid.copy(), n=c.n, period=period)
@@ -231,7 +243,7 @@ class DetachmentTracker:
     # checkpoint state (JSON-able)
     def state_dict(self) -> dict:
         return {"prev_attached": self.prev_attached.tolist(), "prev_detached": [d.tolist() for d in self.prev_detached],
-                "prev_t": self.prev_t,
+                "prev_t": self.prev_t, "shed": self.shed,
                 "events": [{"index": e.index, "t": e.t, "t_prev": e.t_prev, "volume": e.volume, "area": e.area,
                             "d_eq": e.d_eq, "centroid": e.centroid.tolist(), "n": e.n, "period": e.period}
                            for e in self.events]}
@@ -240,6 +252,7 @@ class DetachmentTracker:
         self.prev_attached = np.asarray(d["prev_attached"], dtype=np.int64)
         self.prev_detached = [np.asarray(a, dtype=np.int64) for a in d["prev_detached"]]
         self.prev_t = float(d["prev_t"])
+        self.shed = int(d.get("shed", 0))
         self.events = [Detachment(**{**e, "centroid": np.asarray(e["centroid"], float)}) for e in d["events"]]
 
 
@@ -337,7 +350,7 @@ class BubbleMonitor(TimedSampler):
         self.g = float(np.linalg.norm(g))
         self.out = Path(out_dir)
         self.paths = {k: self.out / f"{k}.csv" for k in ("bubbles", "bubble_components", "detachments")}
-        self.tracker = DetachmentTracker()
+        self.tracker = DetachmentTracker(b["min_detached_fraction"])
         self.next_t = cfg["time"]["start"]
         self.n_pictures = 0
         axes = "xyz"[: self.dim]
@@ -443,6 +456,7 @@ class BubbleMonitor(TimedSampler):
                        mean_volume=float(np.mean([e.volume for e in ev])),
                        mean_d_eq=float(np.mean([e.d_eq for e in ev])))
         out["frequency"] = self.tracker.frequency()
+        out["shed_pieces"] = self.tracker.shed
         last = getattr(self, "_last", None)
         if last is not None:
             att = next((c for c in last[2] if c.attached), None)
@@ -475,6 +489,9 @@ class BubbleMonitor(TimedSampler):
                      + (f" (attached bubble {s['attached_volume_last'] * scale:.3g} {mm}, "
                         f"{s['attached_height_last'] * 1e3:.3g} mm tall at t = {s['t_last']:.4g} s)"
                         if "t_last" in s else "")]
+        if s.get("shed_pieces"):
+            lines.append(f"{s['shed_pieces']} small gas piece(s) left the attached bubble (fewer than "
+                         f"{self.tracker.min_fraction:.2g} of its particles: not counted as bubbles)")
         if Q:
             lines.append(f"flow rate {Q:.4g} {'m^2/s' if self.dim == 2 else 'm^3/s'} (lattice buffer)"
                          + (f", orifice {s['orifice_diameter'] * 1e3:.3g} mm" if s.get("orifice_diameter") else ""))

@@ -152,6 +152,46 @@ def test_detachment_events_and_frequency_on_a_synthetic_sequence():
     assert np.array_equal(again.prev_attached, tracker.prev_attached)
 
 
+def test_a_small_piece_shed_by_the_bubble_is_not_a_detachment():
+    """Gas particles that leave the attached bubble as a small cluster (the noisy gas
+    of a 1000:1 interface sheds such pieces) are counted as shed, not as a detached
+    bubble; a piece holding more than min_fraction of the bubble is a detachment."""
+    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
+    bubble = disc((0.010, 0.0016), 1.5e-3)
+    gid = np.arange(len(bubble))
+    far = np.array([0.003, 0.0016])
+    # three particles of the bubble's rim moved away from it
+    rim = np.argsort(-bubble[:, 0])[:3]
+    shed = bubble.copy()
+    shed[rim] = far + np.array([[0.0, 0.0], [DX, 0.0], [0.0, DX]])
+    tracker = DetachmentTracker(min_fraction=0.2)
+    _, c0 = components(bubble, gid=gid, orifice=orifice)
+    assert tracker.update(0.001, c0) == []
+    _, c1 = components(shed, gid=gid, orifice=orifice)
+    assert len(c1) == 2
+    assert tracker.update(0.002, c1) == [] and tracker.shed == 1
+    # the old rule (no minimum) would have called those three particles a bubble
+    assert len(DetachmentTracker().update(0.002, c1)) == 0  # fresh tracker: nothing attached before
+    legacy = DetachmentTracker()
+    legacy.update(0.001, c0)
+    assert [e.n for e in legacy.update(0.002, c1)] == [3]
+    # the upper half of the bubble leaving is a detachment under the same rule
+    up = bubble[:, 1] >= 0.0016
+    split = bubble.copy()
+    split[up] += [0.0, 1.0e-3]
+    again = DetachmentTracker(min_fraction=0.2)
+    again.update(0.001, c0)
+    _, c2 = components(split, gid=gid, orifice=orifice)
+    ev = again.update(0.002, c2)
+    assert [e.n for e in ev] == [int(up.sum())] and again.shed == 0
+    # the shed count survives a checkpoint (JSON round trip)
+    import json
+
+    back = DetachmentTracker(0.2)
+    back.load_state(json.loads(json.dumps(tracker.state_dict())))
+    assert back.shed == 1 and back.events == []
+
+
 def test_references():
     ref = references(3, 1.667e-6, 2e-3, 0.072, 999.0, 9.81)
     assert math.isclose(ref["Davidson-Schueler volume"], 40.8e-9, rel_tol=0.01)  # VALIDATION.md: 40.8 mm^3
