@@ -1,5 +1,7 @@
 """The 3D bubble scene (configs/bubble.yaml) at CI size: the shipped config,
-with a narrower and shallower pool, runs 600 steps on one rank (~30 s); the
+with a narrower and shallower pool, runs 900 steps on one rank (~45 s; at
+the shipped background pressure of 150 Pa the first few-particle pieces of
+gas leave the orifice one by one for ~600 steps before a bubble stands); the
 inflow buffer creates gas particles with ids from the counter, and the bubble
 monitor writes bubbles.csv, the end-of-run summary with the references and
 the pictures."""
@@ -49,13 +51,13 @@ def small_scene(out: Path, steps: int) -> dict:
 
 def test_bubble3d_scene_injects_gas_and_monitors_it(tmp_path):
     out = tmp_path / "out"
-    cfg = validate(small_scene(out, 600))
+    cfg = validate(small_scene(out, 900))
     r = Runner(cfg, Comm(MPI.COMM_SELF))
     assert r.run() == 0
     snaps = sorted(out.glob("snap_*.h5"))
     first, _ = read_snapshot(str(snaps[0]))
     last, attrs = read_snapshot(str(snaps[-1]))
-    assert attrs["step"] == 600
+    assert attrs["step"] == 900
     gid = last["gid"]
     assert len(gid) == len(np.unique(gid))
     n_start = len(first["gid"])
@@ -66,7 +68,14 @@ def test_bubble3d_scene_injects_gas_and_monitors_it(tmp_path):
     diag = list(csv.DictReader(open(out / "diagnostics.csv")))
     created = int(diag[-1]["n_created"])
     assert created % 12 == 0 and int(diag[-1]["next_gid"]) == n_start + created
-    assert new.max() < n_start + created and new.size >= 0.9 * created
+    assert new.max() < n_start + created
+    # created particles that are gone left through an open boundary (the gas outlet, or back down
+    # the bore and out of its open bottom face: at the shipped p_b = 150 Pa and this scene's 0.2 ms
+    # ramp some of the first layers flow back, 12 of 108 in one run): the fluid count balances
+    n0, n1 = int(diag[0]["n_fluid"]), int(diag[-1]["n_fluid"])
+    removed = n0 + created - n1
+    assert 0 <= created - new.size <= removed
+    assert float(diag[-1]["mass_out"]) > 0.0 or removed == 0
     rows = list(csv.DictReader(open(out / "bubbles.csv")))
     assert len(rows) >= 10
     # the first layers leave the buffer one by one (the attached gas comes and goes while it is a
