@@ -49,7 +49,7 @@ phases:
 eos:
   velocity_scale: 0.3
   mach: 0.1
-  background_pressure: 1000.0
+  background_pressure: 200.0   # > sigma/(2 eps) = 138 Pa, the interface dip; 1000 Pa holds a bubble (bubble.yaml header, session 5); not run at 200
 density:
   method: summation
 viscosity:
