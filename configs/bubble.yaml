@@ -40,9 +40,9 @@
 #   keeps the absolute pressure positive across the interface's pressure dip
 #   (~sigma / (2 eps) = 103 Pa).  With 1000 Pa and the 7.5 mm pool the
 #   bubble stood as a column (73 mm^3 at 45 ms); with 150 Pa in that pool a
-#   dome (72 mm^3 at 45 ms); neither detached.  The deeper pool and 150 Pa
-#   were changed together; which of the two made the neck close was not
-#   separated (one run each).
+#   dome (72 mm^3 at 45 ms); neither detached.  In this 12 mm pool at
+#   1000 Pa the bubble grows as fast but does not lift (centroid 3.1 mm,
+#   102 mm^3 at 62 ms, no neck): both changes are needed.
 # - dx = 0.5 mm, h = 1.3 dx, Wendland C2: 4 particles across the orifice,
 #   ~11 across the detaching bubble; the cost allows no finer spacing on 2
 #   cores in 30 minutes (dx = 0.35 mm: ~4.4 x the cost).
