@@ -83,7 +83,7 @@
 #   (outputs in runs/bubble: bubbles.csv, detachments.csv, bubble_summary.txt,
 #   bubbles.png, bubble_detach_000.png, bubble_last.png, snap_*.h5,
 #   particles.xdmf)
-#   --set interface.model=csf            the CSF model (neutral walls; not run in this pool)
+#   --set interface.model=csf            the CSF model (neutral walls): no detachment by 62 ms (a dome on a 2.5 mm foot)
 #   --set time.end=0.12                  on towards the second detachment (about twice the wall time)
 #   --set params.Q=3.333e-6              another flow rate
 #
