@@ -26,16 +26,27 @@
 # is raised to 2 nu / h, where the acoustic limit equals the viscous one
 # (Mach G H / c = 0.045 for free; the Laplace pressure 2 sigma / a is 4.5 % of
 # rho c^2).  `python -m psph check` reports the acoustic limit as binding: it
-# is the viscous one plus the |v|_max term.  Background pressure sigma / h
-# (docs/model.md, CSF departure 4).  The flow starts as the linear shear
-# profile, the drop as a sphere (no start-up transient of the flow).
+# is the viscous one plus the |v|_max term.  Background pressure 0.5 sigma / h
+# (docs/model.md, CSF departure 4; sigma / h until session 6): above the
+# interface layer's pressure dip (~sigma / (2 h)) and low enough that the drop
+# settles -- p_b acts on the sheared particles as an elastic restoring stress
+# of order p_b; at sigma / h D and theta keep wandering (docs/validation.md).
+# The flow starts as the linear shear profile, the drop as a sphere.
 #
-# Measured (csf, N = 10 per diameter, 1 rank, t = 0 -> 1 -> 2 in two runs of
-# 754 s + 814 s): D = 0.131, theta = 40.7 deg averaged over G t in [1.5, 2]
-# (plateau 0.130-0.132; theta still falling by 0.8 deg over that window):
-# Taylor's D = 0.109 is MISSED by +19.5 %, theta by +2.0 deg; the confinement
-# and the periodic images are not separated from the method's error; twice
-# the sound speed changes D by 0.2 % (docs/validation.md, "Shear drop").  Run it:
+# Measured (csf, 1 rank; means over G t in [1.5, 2]; Taylor D = 0.109,
+# theta = 38.7 deg):
+#   N = 10 (this file): D = 0.133 (+21 %), theta = 38.9 deg, steady to
+#     +-0.0002 from G t = 1.5 (852 s on a shared core);
+#   N = 14 (--set params.N=14, 56,448 particles, 3,594 steps): D = 0.124
+#     (+14 %), theta = 40 deg;
+#   sigma / h at N = 10 (the earlier default): 0.131, theta 40.7 deg and still
+#     moving; a wider gap and cell (2H = 10a, 8a x 5a) changes D by -4..-7 %
+#     at equal times and does not settle either.
+# The +14..21 % is resolution (D falls with N; extrapolated 0.10-0.12),
+# not confinement: Taylor's D within 5 % needs N ~ 25-40 per diameter
+# (a cluster run).  Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10)
+# keep elongating (D 0.59 / 0.61, no breakup): no steady shape at this
+# resolution and periodic length (the drop spans 4.6 a of the 6 a cell).  Run it:
 #   python -m psph configs/shear_drop.yaml --end-time 1.0        (drops.csv, drops.png)
 #   python -m psph configs/shear_drop.yaml --restart latest      (on to t = 2)
 #   python -m psph configs/shear_drop.yaml --set interface.model=diffuse
@@ -79,7 +90,7 @@ phases:
   drop: {rho0: rho, mu: mu_d}
 eos:
   sound_speed: c0
-  background_pressure: "sigma/h"
+  background_pressure: "0.5*sigma/h"   # see the header: p_b stiffens a sheared particle arrangement
 interface:
   model: csf
   sigma: sigma

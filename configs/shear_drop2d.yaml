@@ -20,13 +20,23 @@
 # SPH: the viscous limit 0.125 h^2 / nu binds; the sound speed is raised to
 # 2 nu / h, where the acoustic limit equals it (Mach G H / c = 0.05 for free),
 # which also keeps the Laplace pressure sigma / a under 2 % of rho c^2.
-# Background pressure sigma / h (docs/model.md, CSF departure 4).  The flow
-# starts as the linear shear profile (no start-up transient).
+# Background pressure 0.5 sigma / h (docs/model.md, CSF departure 4): it
+# still covers the interface layer's pressure dip (~sigma / (2 h)), and it is
+# low enough not to stiffen the particle arrangement -- p_b acts on the
+# sheared particles as an elastic restoring stress of order p_b (session 6:
+# at sigma / h the drop's D drifts 0.09 -> 0.14 and its angle swings 32-50
+# deg; at 2 sigma / h it turns past 45 deg and un-deforms like an elastic
+# body).  What matters is p_b against the flow's stresses (mu G = 1,
+# sigma / a = 10): at N = 24, 0.5 sigma / h (= 40, the N = 12 value of
+# sigma / h) swings the angle again; lower it with the resolution, or use
+# --set eos.transport_velocity=true --set eos.background_pressure=0.
+# The flow starts as the linear shear profile (no start-up transient).
 #
-# Measured (csf, 12 per diameter, 2,592 particles, 6,717 steps, 209 s on one
-# busy core): D = 0.09 at G t = 0.5, drifting to 0.12-0.14 by G t = 5, the
-# angle wandering between 32 and 50 deg (no target in 2D; docs/validation.md,
-# "Shear drop").  Run it:
+# Measured (csf, 12 per diameter, 2,592 particles, 6,717 steps, to G t = 5,
+# one core, means over G t in [3.75, 5]): D = 0.109 +- 0.001, angle 37.5 +-
+# 1.0 deg (at sigma / h, the earlier default: 0.129 +- 0.010 and drifting;
+# transport velocity: 0.109 +- 0.002, 35.4 deg).  No target in 2D
+# (docs/validation.md, "Shear drop").  Run it:
 #   python -m psph configs/shear_drop2d.yaml            (drops.csv, drops.png)
 #   python -m psph configs/shear_drop2d.yaml --set interface.model=diffuse
 #   python -m psph configs/shear_drop2d.yaml --set params.Ca=0.2
@@ -65,7 +75,7 @@ phases:
   drop: {rho0: rho, mu: mu_d}
 eos:
   sound_speed: c0
-  background_pressure: "sigma/h"
+  background_pressure: "0.5*sigma/h"   # see the header: p_b stiffens a sheared particle arrangement
 interface:
   model: csf
   sigma: sigma
