@@ -51,8 +51,8 @@
 #   python -m psph configs/shear_drop.yaml --restart latest      (on to t = 2)
 #   python -m psph configs/shear_drop.yaml --set interface.model=diffuse
 #   mpirun -n 2 python -m psph configs/shear_drop.yaml --walltime 2h   (restart: --restart latest)
-# Cost: ~21,600 particles, ~1,800 steps to t = 2 (python -m psph check); about
-# 25 min on one busy core of the 2-core project machine.
+# Cost: ~21,600 particles, ~1,860 steps to t = 2 (python -m psph check); about
+# 15 min on one core of the 2-core project machine (852 s with other runs beside it).
 name: shear_drop
 dim: 3
 params:
