@@ -372,7 +372,7 @@ class BubbleMonitor(TimedSampler):
             else:
                 # rows written after the checkpoint would be written again: drop them
                 for p in self.paths.values():
-                    _truncate_after(p, sim.t)
+                    _truncate_after(p, sim.t, sim.step)
         # reference values for the summary
         itf = cfg["interface"]
         self.sigma = float(itf.get("sigma") or 0.0)
@@ -652,16 +652,27 @@ def _read(path: Path) -> dict:
     return {c: data[:, i] for i, c in enumerate(cols)}
 
 
-def _truncate_after(path: Path, t: float) -> None:
-    """Drop the rows of a CSV whose 't' is later than t (restart)."""
+def _truncate_after(path: Path, t: float, step: int | None = None) -> None:
+    """Drop the rows of a CSV written after the state being restarted from.
+
+    By the 'step' column where the file has one and the step is given: the
+    't' column is written with 10 significant digits (_append), so the row of
+    the checkpoint's own step can read up to ~5e-10 relative later than the
+    checkpoint's t and a time test alone would drop it.  Otherwise by 't',
+    with a tolerance above that rounding."""
     if not path.exists():
         return
     with open(path) as fh:
         rows = list(csv.reader(fh))
     if not rows:
         return
-    it = rows[0].index("t")
-    keep = [rows[0]] + [r for r in rows[1:] if float(r[it]) <= t * (1 + 1e-12)]
+    head = rows[0]
+    if step is not None and "step" in head:
+        js = head.index("step")
+        keep = [head] + [r for r in rows[1:] if int(float(r[js])) <= step]
+    else:
+        it = head.index("t")
+        keep = [head] + [r for r in rows[1:] if float(r[it]) <= t * (1 + 1e-9) + 1e-300]
     with open(path, "w", newline="") as fh:
         csv.writer(fh).writerows(keep)
 

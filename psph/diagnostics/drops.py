@@ -267,7 +267,7 @@ class DropMonitor(TimedSampler):
                 self.path.unlink(missing_ok=True)
                 (self.out / "drops.png").unlink(missing_ok=True)
             else:
-                _truncate_after(self.path, sim.t)
+                _truncate_after(self.path, sim.t, sim.step)
         self.last = None
 
     # ------------------------------------------------------------------ sampling

@@ -243,3 +243,19 @@ def test_numeric_keys_take_expressions_of_params():
     with pytest.raises(ConfigError) as e:
         load(ROOT / "configs" / "shear_drop.yaml", overrides=["eos.sound_speed=2*x"])
     assert e.value.key == "eos.sound_speed" and "coordinate" in str(e.value)
+
+
+def test_restart_truncation_keeps_the_checkpoint_row_whose_printed_time_rounds_up(tmp_path):
+    # the CSV holds t with 10 significant digits: the checkpoint step's row can read later than
+    # the checkpoint's t (here by 3e-11 relative) and must survive; later rows must go
+    from psph.diagnostics.bubbles import _append, _truncate_after
+
+    t4 = 0.0065551547328  # printed as 0.006555154733
+    p = tmp_path / "rows.csv"
+    _append(p, ["step", "t", "D"], [[3, 0.0049163363, 0.1], [4, t4, 0.2], [5, 0.0081939811, 0.3]])
+    _truncate_after(p, t4, 4)
+    assert [r["step"] for r in csv.DictReader(open(p))] == ["3", "4"]
+    q = tmp_path / "no_step.csv"  # no step column: by time, with a tolerance above the rounding
+    _append(q, ["t", "V"], [[0.0049163363, 1.0], [t4, 2.0], [0.0081939811, 3.0]])
+    _truncate_after(q, t4)
+    assert [r["V"] for r in csv.DictReader(open(q))] == ["1", "2"]
