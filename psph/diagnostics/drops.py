@@ -17,6 +17,11 @@ The pure functions work on plain arrays (tests use synthetic particle sets):
   angle of the major axis to the flow axis, in degrees, in the flow-gradient
   plane (NaN for a round drop, D < 1e-9).  In 3D L and B are the two axes closest to the flow-gradient plane
   (W is the one closest to the third, the vorticity axis);
+* :func:`axial_extent` -- how far the drop reaches ahead of and behind its
+  centroid along the flow axis (the tips): a drop carried by a Poiseuille
+  flow turns into a bullet, pointed in front and flattened (then concave)
+  behind (Griggs, Zinchenko & Davis 2007), a front-rear asymmetry that the
+  second moments (D) do not see;
 * :func:`periodic_components` -- connected components (the single-linkage
   finder of psph/diagnostics/bubbles.py) joined across periodic boundaries.
 
@@ -118,6 +123,25 @@ def shape_moments(x: np.ndarray, vol: np.ndarray, mass: np.ndarray, v: np.ndarra
     if not D > 1e-9:  # round (a lattice sphere): no major axis
         ang = float("nan")
     return DropShape(n, Vt, c, u, axes, D, ang, M)
+
+
+def axial_extent(x: np.ndarray, centroid: np.ndarray, dx: float, flow_axis: int = 0) -> tuple[float, float]:
+    """(front, rear): the distances along +flow_axis / -flow_axis from the centroid to
+    the drop's surface on the line through the centroid, from unwrapped positions.
+
+    The tips are the outermost particles within dx of that line, plus dx / 2 (half
+    a lattice cell: a lattice fill of a sphere of radius R then gives R within
+    dx / 2).  NaN when no particle lies near the line (a drop with a hole on
+    its axis, or an empty set)."""
+    if x.shape[0] == 0:
+        return float("nan"), float("nan")
+    d = x - centroid
+    across = np.delete(d, flow_axis, axis=1)
+    near = (across ** 2).sum(axis=1) <= dx * dx
+    if not near.any():
+        return float("nan"), float("nan")
+    s = d[near, flow_axis]
+    return float(s.max() + 0.5 * dx), float(-s.min() + 0.5 * dx)
 
 
 def periodic_components(x: np.ndarray, link: float, lo, hi, periodic) -> np.ndarray:
@@ -255,7 +279,7 @@ class DropMonitor(TimedSampler):
         axes = "xyz"[: self.dim]
         self.cols = (["step", "t", "n", "volume"] + [f"c{a}" for a in axes] + [f"v{a}" for a in axes]
                      + ["L", "B"] + (["W"] if self.dim == 3 else [])
-                     + ["D", "angle", "n_components", "largest_fraction"])
+                     + ["D", "angle", "n_components", "largest_fraction", "front", "rear"])
         self.next_t = cfg["time"]["start"]
         self.centroid = None  # the previous sample's (unwrapped) centroid
         if restart_state:
@@ -268,7 +292,21 @@ class DropMonitor(TimedSampler):
                 (self.out / "drops.png").unlink(missing_ok=True)
             else:
                 _truncate_after(self.path, sim.t, sim.step)
+                self._keep_old_columns()
         self.last = None
+
+    def _keep_old_columns(self) -> None:
+        """A restart continuing a drops.csv begun by an older version, whose header
+        lacks the columns added since: go on writing its columns only, so the file
+        stays one table."""
+        if not self.path.exists():
+            return
+        with open(self.path) as fh:
+            head = fh.readline().strip().split(",")
+        if head != self.cols and head == self.cols[:len(head)]:
+            self.log.info(f"drops.csv has the older columns {head[-1]!r} last: {', '.join(self.cols[len(head):])} "
+                          f"are not written in this run")
+            self.cols = head
 
     # ------------------------------------------------------------------ sampling
     def _local(self, sim):
@@ -287,9 +325,11 @@ class DropMonitor(TimedSampler):
                 P.real("rho")[idx].copy(), P.real("v")[idx].copy())
 
     def measure(self, x, vol, mass, v):
-        """(DropShape, n_components, largest volume fraction) of gathered drop particles."""
+        """(DropShape, n_components, largest volume fraction, (front, rear)) of gathered
+        drop particles."""
         if x.shape[0] == 0:
-            return shape_moments(x, vol, mass, v, self.dx, self.flow, self.grad), 0, float("nan")
+            nan = float("nan")
+            return shape_moments(x, vol, mass, v, self.dx, self.flow, self.grad), 0, nan, (nan, nan)
         ref = self.centroid if self.centroid is not None else \
             circular_mean(x, vol, self.lo, self.lengths, self.periodic)
         xu = unwrap(x, ref, self.lengths, self.periodic)
@@ -303,7 +343,7 @@ class DropMonitor(TimedSampler):
         big = counts >= self.min_particles
         ncomp = int(big.sum())
         frac = float(vols[big].max() / vol.sum()) if ncomp else float("nan")
-        return s, ncomp, frac
+        return s, ncomp, frac, axial_extent(xu, s.centroid, self.dx, self.flow)
 
     def sample(self, sim) -> None:
         parts = self.comm.gather(self._local(sim))
@@ -315,10 +355,10 @@ class DropMonitor(TimedSampler):
             mass = np.concatenate([p[2] for p in parts])[order]
             rho = np.concatenate([p[3] for p in parts])[order]
             v = np.concatenate([p[4] for p in parts]).reshape(-1, self.dim)[order]
-            s, ncomp, frac = self.measure(x, mass / rho, mass, v)
+            s, ncomp, frac, tips = self.measure(x, mass / rho, mass, v)
             row = [sim.step, sim.t, s.n, s.volume, *s.centroid.tolist(), *s.velocity.tolist(),
-                   *s.axes.tolist(), s.deformation, s.angle, ncomp, frac]
-            _append(self.path, self.cols, [row])
+                   *s.axes.tolist(), s.deformation, s.angle, ncomp, frac, *tips]
+            _append(self.path, self.cols, [row[:len(self.cols)]])
             self.last = s
         c = self.comm.bcast(None if row is None else row[4:4 + self.dim])
         if c is not None and all(np.isfinite(c)):
@@ -340,9 +380,14 @@ class DropMonitor(TimedSampler):
         fa = "xyz"[self.flow]
         out = {"t": float(t[-1]), "samples": int(t.size), "flow_axis": fa}
         for name, col in (("D", "D"), ("angle", "angle"), ("velocity", f"v{fa}"),
-                          ("n_components", "n_components"), ("volume", "volume")):
+                          ("n_components", "n_components"), ("volume", "volume"),
+                          ("front", "front"), ("rear", "rear")):
+            if col not in rows:  # (a drops.csv begun by an older version)
+                continue
             out[name] = float(rows[col][-1])
-            out[name + "_late_mean"] = float(np.nanmean(rows[col][late]))
+            vals = rows[col][late]
+            # (all NaN: the angle of a drop still round, tips of a drop with a hole on its axis)
+            out[name + "_late_mean"] = float(np.nanmean(vals)) if np.isfinite(vals).any() else float("nan")
         out["late_from"] = float(t[late][0])
         out["references"] = dict(self.refs)
         return out
@@ -381,7 +426,8 @@ class DropMonitor(TimedSampler):
             return None
         t = rows["t"]
         fa = "xyz"[self.flow]
-        fig, ax = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+        tips = "front" in rows
+        fig, ax = plt.subplots(4 if tips else 3, 1, figsize=(7, 10.5 if tips else 8), sharex=True)
         for a_, col, lab, ref in ((ax[0], "D", "D = (L - B)/(L + B)", "D"),
                                   (ax[1], "angle", "angle [deg]", "angle"),
                                   (ax[2], f"v{fa}", f"drop velocity v{fa} [m/s]", "velocity")):
@@ -390,7 +436,12 @@ class DropMonitor(TimedSampler):
                 a_.axhline(self.refs[ref], ls=":", color="k", lw=0.8)
                 a_.text(t[0], self.refs[ref], " reference", va="bottom", fontsize=7)
             a_.set_ylabel(lab)
-        ax[2].set_xlabel("t [s]")
+        if tips:
+            ax[3].plot(t, rows["front"], lw=1.0, label="front (ahead of the centroid)")
+            ax[3].plot(t, rows["rear"], lw=1.0, label="rear")
+            ax[3].set_ylabel(f"tip distance along {fa} [m]")
+            ax[3].legend(fontsize=7)
+        ax[-1].set_xlabel("t [s]")
         nc = rows["n_components"]
         ax[0].set_title(f"drop: {int(nc[-1])} component(s) at the end" if len(nc) else "drop")
         fig.tight_layout()

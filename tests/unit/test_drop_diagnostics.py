@@ -16,7 +16,7 @@ import pytest
 from mpi4py import MPI
 
 from psph.config import ConfigError, load, validate
-from psph.diagnostics.drops import (circular_mean, periodic_components, shape_moments, small_drop_velocity, taylor,
+from psph.diagnostics.drops import (axial_extent, circular_mean, periodic_components, shape_moments, small_drop_velocity, taylor,
                                     unwrap)
 from psph.geometry import lattice
 
@@ -130,6 +130,30 @@ def test_two_components_and_corner_joins():
     c = ellipse_points([0.4, 0.4, 0.4], 0.0, dx, [0.0, 0.0, 0.0]) % 3.0
     assert periodic_components(c, 1.5 * dx, lo, hi, (True, True, True)).max() == 0
     assert periodic_components(c, 1.5 * dx, lo, hi, (False, False, False)).max() == 7
+
+
+def test_axial_extent_sees_a_pointed_front_and_a_flat_rear():
+    """A bullet: half an ellipsoid of semi-axis 1.5 ahead of x = 0, half a sphere of
+    radius 1 behind it (what the second moments would call a mildly long drop);
+    the tips are found within half a spacing, about the volume centroid."""
+    dx = 0.05
+    pts = lattice(np.array([-1.1, -1.1, -1.1]), np.array([1.6, 1.1, 1.1]), dx)
+    r2 = (pts[:, 1:] ** 2).sum(axis=1)
+    ahead = pts[:, 0] >= 0
+    inside = np.where(ahead, (pts[:, 0] / 1.5) ** 2 + r2 <= 1.0, pts[:, 0] ** 2 + r2 <= 1.0)
+    x = pts[inside]
+    c = x.mean(axis=0)  # equal volumes: the volume centroid, ahead of x = 0:
+    # (1.5 * 3/8 * 1.5 - 3/8) / (1.5 + 1) = 0.1875 (half-bodies' centroids at 3/8 of their axes)
+    assert c[0] == pytest.approx(0.1875, abs=0.01)
+    front, rear = axial_extent(x, c, dx, flow_axis=0)
+    assert front == pytest.approx(1.5 - c[0], abs=0.5 * dx)
+    assert rear == pytest.approx(1.0 + c[0], abs=0.5 * dx)
+    # along another axis the same body is symmetric
+    f2, r2_ = axial_extent(x, c, dx, flow_axis=1)
+    assert f2 == pytest.approx(1.0, abs=0.5 * dx) and r2_ == pytest.approx(1.0, abs=0.5 * dx)
+    # a ring (nothing on its axis) has no tips; an empty set neither
+    assert all(math.isnan(v) for v in axial_extent(x[np.abs(x[:, 0] - c[0]) > 2.0], c, dx))
+    assert all(math.isnan(v) for v in axial_extent(np.zeros((0, 3)), c, dx))
 
 
 def test_references():
@@ -259,3 +283,19 @@ def test_restart_truncation_keeps_the_checkpoint_row_whose_printed_time_rounds_u
     _append(q, ["t", "V"], [[0.0049163363, 1.0], [t4, 2.0], [0.0081939811, 3.0]])
     _truncate_after(q, t4)
     assert [r["V"] for r in csv.DictReader(open(q))] == ["1", "2"]
+
+
+def test_a_restart_continues_a_drops_csv_with_the_older_columns(tmp_path):
+    """A run begun before the front / rear columns existed, restarted by this
+    version: the file goes on with its own columns (one table, readable)."""
+    cfg = ROOT / "configs" / "shear_drop2d.yaml"
+    sets = ["diagnostics.drop.every=1e-9", "params.N=8"]
+    rows = _run(cfg, tmp_path, 3, sets)
+    assert float(rows[0]["front"]) == pytest.approx(1.0, abs=0.125) and float(rows[0]["rear"]) > 0.8
+    path = tmp_path / "out" / "drops.csv"
+    lines = path.read_text().splitlines()
+    old = [",".join(line.split(",")[:-2]) for line in lines]  # as an older version wrote it
+    path.write_text("\n".join(old) + "\n")
+    rows2 = _run(cfg, tmp_path, 5, sets, restart="latest")
+    assert len(rows2) == 6 and "front" not in rows2[0]
+    assert all(len(r) == len(rows2[0]) and None not in r.values() for r in rows2)
