@@ -55,7 +55,6 @@ class Model:
     interface_form: str = ""  # csf: stress | curvature; diffuse: stress | potential
     sigma: float = 0.0  # (N/m)
     liquid: int = -1  # index of the phase of colour 1
-    wall_colour: float = -1.0  # csf: colour the walls carry in the colour gradient; < 0: neutral (left out)
     rho_mean: float = 0.0  # mean of the two phases' rho0, for the capillary time-step limit
     # Diffuse interface (psph.physics.diffuse); resolved only when interface.model == diffuse.
     eps: float = 0.0  # (m) interface width
@@ -92,9 +91,7 @@ class Model:
             f"{self.dim}D, dx {self.dx:g} m, h {self.h:g} m ({self.kernel}, support {self.support:g} m), "
             f"EOS B {self.B:.4g} Pa gamma {self.gamma:g}, density {self.density_method}; phases: {ph}"
             + (f"; surface tension {self.interface} ({self.interface_form} form), sigma {self.sigma:g} N/m, "
-               f"colour 1: {self.phase_names[self.liquid]}"
-               + (f", walls of colour {self.wall_colour:g}" if self.interface == "csf" and self.wall_colour >= 0 else "")
-               if self.interface != "none" else "")
+               f"colour 1: {self.phase_names[self.liquid]}" if self.interface != "none" else "")
             + (f"; Cahn-Hilliard: width {self.eps:g} m, mobility {self.mobility:.4g} m^4/(N s)"
                f"{' (auto)' if self.mobility_auto else ''}, interface time {self.interface_time:.4g} s, "
                f"{'sub-cycled' if self.ch_subcycled else 'coupled'} time integration, "
@@ -144,8 +141,6 @@ def build_model(cfg: dict) -> Model:
     if itf_cfg.get("model", "none") != "none":
         itf = dict(interface=itf_cfg["model"], interface_form=itf_cfg["form"], sigma=float(itf_cfg["sigma"]),
                    liquid=names.index(itf_cfg["liquid"]), rho_mean=float(rho0.mean()))
-        if itf_cfg.get("wall_colour") is not None:
-            itf["wall_colour"] = 1.0 if itf_cfg["wall_colour"] == itf_cfg["liquid"] else 0.0
     if itf_cfg.get("model", "none") == "diffuse":
         itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c, float(rho0.mean())))
     sh = cfg.get("shifting") or {}

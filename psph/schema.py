@@ -252,13 +252,6 @@ SCHEMA = Section(
                 "contact_angle": Key("float", default=90.0, min=0, max=180, unit="deg",
                                      doc="diffuse: static contact angle at walls, measured through the liquid "
                                          "(wetting condition, Eq. 23; k_w = cos theta)"),
-                "wall_colour": Key("str", default=None, nullable=True,
-                                   doc="csf: the phase whose colour the walls carry in the colour gradient, for "
-                                       "a drop that never touches a wall but comes within the kernel's reach "
-                                       "of one (confined drops: the other phase is then taken to fill the "
-                                       "wall; a contact angle of 180 deg through the named phase's partner); "
-                                       "null: neutral, a wall takes the colour of the particle that looks at "
-                                       "it (no colour gradient from walls, 90 deg)"),
                 "relax_time": Key("float", default=5.0, min=0,
                                   doc="diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the "
                                       "equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) "
@@ -432,14 +425,6 @@ def physical_checks(cfg: dict, ctx) -> None:
         if itf["form"] not in allowed:
             raise ctx.error(("interface", "form"), f"'{itf['form']}' is not a form of interface.model "
                                                    f"'{itf['model']}' (one of: {', '.join(allowed)})")
-        if itf["wall_colour"] is not None:
-            if itf["model"] != "csf":
-                raise ctx.error(("interface", "wall_colour"), f"is a csf setting (diffuse walls wet through "
-                                                              f"interface.contact_angle); remove it or set it null")
-            if itf["wall_colour"] not in phases:
-                raise ctx.error(("interface", "wall_colour"), f"must name one of the phases "
-                                                              f"({', '.join(phases)}) or be null, "
-                                                              f"got {itf['wall_colour']!r}")
         if itf["model"] == "diffuse" and itf["width"] is not None and itf["width"] < 0.5 * cfg["resolution"]["dx"]:
             raise ctx.error(("interface", "width"), f"{itf['width']:g} m is under half the particle spacing "
                                                     f"({cfg['resolution']['dx']:g} m): the profile cannot be resolved")

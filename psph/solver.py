@@ -365,7 +365,7 @@ class Solver:
         n_real = P.n_real
         t0 = time.perf_counter()
         csf.colour_gradient(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["C"], A["rho"], A["vol"],
-                            m.dim, A["cn"], m.wall_colour)
+                            m.dim, A["cn"])
         t1 = time.perf_counter()
         self.halo.refresh(P, self.refresh_csf)
         t2 = time.perf_counter()

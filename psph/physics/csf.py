@@ -17,15 +17,7 @@ Subtracting c_i (whose sum sum_j (V_i^2 + V_j^2) grad W_ij vanishes only on a
 perfect lattice) makes n exactly 0 wherever all neighbours share the colour,
 so a disordered bulk carries no spurious normal.  Wall neighbours are left
 out of (1) (equivalently: a wall takes the colour of the particle that looks
-at it), so a wall adds no colour gradient -- unless ``interface.wall_colour``
-names a phase: walls then enter (1) with that phase's colour c_w (0 or 1).
-Why: a drop particle within the kernel's reach of a wall, with a film of the
-other phase between, sees the wall's part of its support as its own colour
-under the neutral rule, so the interface facing the wall looks weaker than
-elsewhere and the drop bulges towards the wall (a confined drop in
-Poiseuille flow at 2.1 spacings from the walls: stretched towards them,
-most at the lowest Ca; docs/validation.md).  With c_w = the film's colour
-the support is completed as if the film went on.
+at it), so a wall adds no colour gradient.
 
 The halo refresh of n ("cn") follows pass 1: pass 2 reads n_j on ghosts.
 
@@ -73,9 +65,8 @@ NORMAL_EPS = 0.01  # Morris (2000): a normal is reliable when |n| > NORMAL_EPS /
 
 
 @njit(cache=True, fastmath=False)
-def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out, c_wall=-1.0):
-    """Eq. (1): n_i for fluid particles i < n_query; walls (and bulk) get 0.  Wall
-    neighbours count with the colour c_wall when c_wall >= 0, else not at all."""
+def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
+    """Eq. (1): n_i for fluid particles i < n_query; walls (and bulk) get 0."""
     for i in range(n_query):
         for d in range(dim):
             n_out[i, d] = 0.0
@@ -90,11 +81,8 @@ def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out, 
         for k in range(offsets[i], offsets[i + 1]):
             j = nbr[k]
             if kind[j] != 0:
-                if c_wall < 0.0:
-                    continue
-                dc = c_wall - ci
-            else:
-                dc = C[j] - ci
+                continue
+            dc = C[j] - ci
             fk = f[k]
             if dc == 0.0 or fk == 0.0:
                 continue
