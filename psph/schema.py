@@ -404,6 +404,17 @@ def physical_checks(cfg: dict, ctx) -> None:
                 raise ctx.error(("walls", i, "faces"), f"face {f} does not exist in {dim}D")
             if dom["periodic"][a]:
                 raise ctx.error(("walls", i, "faces"), f"face {f} lies on a periodic axis")
+            n = ext[a] / dx
+            if f[1] == "+" and abs(n - round(n)) > 1e-6 * max(n, 1):
+                # The lattice fills whole spacings from the lower face, and the wall layers
+                # continue it: a wall on the upper face would stand off the face, and a
+                # channel would be narrower (or wider) and off-centre.
+                nn = max(int(round(n)), 1)
+                raise ctx.error(("walls", i, "faces"),
+                                f"face {f} carries a wall, but the domain's {f[0]} length {ext[a]:g} is {n:.6g} "
+                                f"spacings (dx {dx:g}): the particles fill whole spacings from the {f[0]}- "
+                                f"face, so this wall would stand at {f[0]} = {lo[a] + nn * dx:g} instead of "
+                                f"{hi[a]:g}; make the length a whole number of spacings")
         if w["shape"] is not None:
             try:
                 build_shape(w["shape"], dim, "shape")

@@ -56,6 +56,7 @@ CASES = [
     ("negative smoothing factor", ("  h_factor: 1.3", "  h_factor: -1.3"), "resolution.h_factor"),
     ("bad shape", ("  - shape: {all: true}", "  - shape: {sphere: {center: [0, 0]}}"), "fluid[0].shape.sphere.radius"),
     ("non-whole periodic length", ("  hi: [2.0e-4, 1.0e-3]", "  hi: [2.1e-4, 1.0e-3]"), "resolution.dx"),
+    ("walled length not whole spacings", ("  hi: [2.0e-4, 1.0e-3]", "  hi: [2.0e-4, 1.01e-3]"), "walls[0].faces"),
     ("missing sound speed", ("  velocity_scale: 2.5e-5", "  gamma: 7"), "eos.sound_speed"),
 ]
 
