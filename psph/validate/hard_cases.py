@@ -41,7 +41,7 @@ import math
 import numpy as np
 
 from .cases import Case, _flag
-from .two_phase import PB_FACTOR, _common, _drop_state, _interface, _measure, _observe, _square_build
+from .two_phase import PB_FACTOR, _common, _drop_state, _gather, _interface, _measure, _observe, _square_build
 
 
 def _kinetic(sim):
@@ -270,13 +270,8 @@ def _components(x, dx, box, periodic):
     return np.unique(roots, return_counts=True)[1]
 
 
-def _observe_filament(sim, history, opts):
-    _observe_hard(sim, history, opts)
-    x, v, p, m, drop = _drop_state(sim)
-    dx = sim.model.dx
-    lo = sim.domain.lo
-    hi = sim.domain.hi
-    c0, c1 = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
+def _thread_measures(x, drop, dx, lo, hi, periodic):
+    """(neck radius, pieces) of the thread made of the particles flagged `drop`."""
     L = hi[2] - lo[2]
     xd = x[drop]
     # Neck radius: the area-equivalent radius of the thread's cross-section at z = L/2,
@@ -286,9 +281,33 @@ def _observe_filament(sim, history, opts):
     r_neck = math.sqrt(n_slab * dx * dx / (2.0 * math.pi))
     # Pieces of the thread: components holding at least FIL_MIN_PIECE of its particles
     # (a few particles shed from a rough interface are not a breakup).
-    sizes = _components(xd, dx, (lo, hi), sim.domain.periodic)
+    sizes = _components(xd, dx, (lo, hi), periodic)
     ncomp = int((np.asarray(sizes) >= max(8, FIL_MIN_PIECE * xd.shape[0])).sum()) if xd.shape[0] else 0
-    history[-1] = history[-1] + (r_neck, ncomp)
+    return r_neck, ncomp
+
+
+def _observe_filament(sim, history, opts):
+    """Appends (neck radius, pieces, neck radius of the phase labels, their pieces).
+
+    The thread is its phase's particles for csf; for diffuse it is the particles
+    with C > 0 (C = 0 is the diffuse interface; the DropMonitor's convention): a
+    DI thread pinches in C -- the Cahn-Hilliard flux empties the neck of the
+    liquid's order parameter -- while the particles that carry the liquid's label
+    may stay there, so a label count stops at the neck's last particles
+    (measured: 0.27 R0 at N = 12) and never sees the breakup.  The label-based
+    measures are kept beside it."""
+    _observe_hard(sim, history, opts)
+    x, v, p, m, drop = _drop_state(sim)
+    dom = sim.domain
+    dx = sim.model.dx
+    labels = _thread_measures(x, drop, dx, dom.lo, dom.hi, dom.periodic)
+    if sim.model.interface == "diffuse":
+        P = sim.P
+        C = _gather(sim, P.real("C")[P.real("kind") == 0])[0]
+        sign = 1.0  # C = +1 is interface.liquid, the thread's phase
+        history[-1] = history[-1] + _thread_measures(x, sign * C > 0.0, dx, dom.lo, dom.hi, dom.periodic) + labels
+    else:
+        history[-1] = history[-1] + labels + labels
 
 
 def _breakup_samples(ncomp, r_neck) -> np.ndarray:
@@ -307,6 +326,9 @@ def _filament_measure(sim, history, opts):
     broke = _breakup_samples(ncomp, r_neck)
     tc = math.sqrt(1.0 * FIL_R0 ** 3 / sim.model.sigma)
     series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist()})
+    if sim.model.interface == "diffuse":  # the phase labels' thread, beside the C > 0 one
+        series.update({"neck_radius_labels": [h[11] for h in history], "components_labels": [h[12] for h in history]})
+        out["neck_radius_labels_min_over_R0"] = float(min(h[11] for h in history) / FIL_R0)
     out.update({
         "broken": bool(broke.size > 0),
         "breakup_time": float(t[broke[0]]) if broke.size else float("nan"),

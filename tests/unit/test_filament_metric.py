@@ -32,3 +32,25 @@ def test_breakup_rule():
     pieces = np.array([1, 2, 1, 2, 2, 2])
     assert _breakup_samples(pieces, np.full(6, 0.05))[0] == 3
     assert _breakup_samples(one, np.full(6, 0.05)).size == 0
+
+
+def test_a_diffuse_thread_pinched_in_C_is_broken_though_its_labels_remain():
+    """The DI thread is C > 0: a neck emptied of C by the Cahn-Hilliard flux has
+    radius 0 (broken, by the rule above, once seen twice), while the particles
+    carrying the liquid's label still fill it."""
+    from psph.validate.hard_cases import _breakup_samples, _thread_measures
+
+    dx = 0.1
+    lo, hi = np.zeros(3), np.array([1.0, 1.0, 2.0])
+    g = np.stack(np.meshgrid(*[np.arange(n) * dx + dx / 2 for n in (10, 10, 20)], indexing="ij"), -1).reshape(-1, 3)
+    r = np.hypot(g[:, 0] - 0.5, g[:, 1] - 0.5)
+    thread = r < 0.3
+    C = np.where(thread, 1.0, -1.0)
+    C[thread & (np.abs(g[:, 2] - 1.0) < 0.15)] = -0.2  # the pinched neck: C < 0 across it
+    per = (True, True, True)
+    neck_c, pieces_c = _thread_measures(g, C > 0, dx, lo, hi, per)
+    neck_l, pieces_l = _thread_measures(g, thread, dx, lo, hi, per)
+    assert neck_c == 0.0 and pieces_c == 1  # one wavelength: joined across z = 0 / L
+    assert neck_l == np.sqrt((thread & (np.abs(g[:, 2] - 1.0) < dx)).sum() * dx * dx / (2 * np.pi)) > 0.2
+    assert _breakup_samples(np.array([1, 1]), np.array([neck_c, neck_c]))[0] == 0
+    assert _breakup_samples(np.array([1, 1]), np.array([neck_l, neck_l])).size == 0
