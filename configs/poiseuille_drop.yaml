@@ -4,7 +4,11 @@
 # (flow) and z.  Centreline speed of the drop-free flow U_c = F H^2 / (2 nu_m),
 # capillary number Ca = mu_m U_c / sigma, Reynolds number Re = rho U_c a / mu_m,
 # viscosity ratio lam = mu_d / mu_m, size aH = a / H; every other value follows
-# from the params (--set params.lam=0.5, params.aH=0.3, params.N=14 ...).
+# from the params (--set params.lam=0.5, params.aH=0.625, params.N=14 ...).
+# The gap 2H = N dx / aH must be a whole number of spacings, i.e. N / aH an
+# integer (N = 10: aH = 1/3, 0.4, 0.5, 0.625, 5/7, 0.8; `check` refuses others:
+# the wall would not stand at y = +H).  scripts/poiseuille_drop_sweep.py runs
+# the size x Ca sweep of docs/validation.md.
 #
 #        y = +H  ===============================  (wall)
 #                 ---->  ----->  ------>  ----->   u = U_c (1 - y^2/H^2)
@@ -78,7 +82,7 @@ phases:
   drop: {rho0: rho, mu: mu_d}
 eos:
   sound_speed: c0
-  background_pressure: "sigma/h"
+  background_pressure: "0.5*sigma/h"   # as the shear drops: p_b stiffens a sheared particle arrangement (docs/model.md)
 interface:
   model: csf
   sigma: sigma

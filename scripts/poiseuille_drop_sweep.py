@@ -20,11 +20,7 @@ as JSON and a picture: U_d / U_c against a/H per Ca, D and the tips against Ca,
 and the mid-plane section of each drop at the end.
 
 Every run: CSF unless said, lam = 1, Re = 0.1, N = 10 per diameter, the
-background pressure 0.5 sigma / h (the config's default since session 7).
-a/H = 0.7 is not in the list: its drop comes within 2.1 spacings of the
-walls, inside the kernel's reach (3 spacings), where the CSF colour gradient
-leaves the walls out (docs/model.md) -- measured: the drop stretched towards
-the walls, most at the lowest Ca (docs/validation.md, "Poiseuille drop").
+config's background pressure 0.5 sigma / h.
 """
 from __future__ import annotations
 
@@ -44,23 +40,27 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-# name, a/H, Ca, interface model, end time (in a / U_c)
+# name, a/H, Ca, interface model, end time (in a / U_c).  N / aH must be an integer
+# (N = 10): the gap is then a whole number of spacings (config check).
 RUNS = [
-    ("p03_ca01", 0.3, 0.1, "csf", 3.0),
-    ("p03_ca05", 0.3, 0.5, "csf", 3.0),
+    ("p033_ca01", 1 / 3, 0.1, "csf", 3.0),
+    ("p033_ca05", 1 / 3, 0.5, "csf", 3.0),
     ("p05_ca01", 0.5, 0.1, "csf", 1.5),
     ("p05_ca03", 0.5, 0.3, "csf", 2.5),
     ("p05_ca05", 0.5, 0.5, "csf", 3.0),
-    ("p06_ca01", 0.6, 0.1, "csf", 6.0),
-    ("p06_ca05", 0.6, 0.5, "csf", 6.0),
-    ("p06_ca09", 0.6, 0.9, "csf", 6.0),
-    ("p06_ca05_di", 0.6, 0.5, "diffuse", 6.0),
+    ("p05_ca09", 0.5, 0.9, "csf", 3.0),
+    ("p0625_ca01", 0.625, 0.1, "csf", 6.0),
+    ("p0625_ca05", 0.625, 0.5, "csf", 6.0),
+    ("p0625_ca09", 0.625, 0.9, "csf", 6.0),
+    ("p0714_ca01", 5 / 7, 0.1, "csf", 6.0),
+    ("p0714_ca05", 5 / 7, 0.5, "csf", 6.0),
+    ("p0625_ca05_di", 0.625, 0.5, "diffuse", 6.0),
 ]
 
 
 def _command(name, aH, Ca, model, end, root, restart):
     cmd = [sys.executable, "-m", "psph", str(ROOT / "configs" / "poiseuille_drop.yaml"),
-           "--set", f"params.aH={aH}", "--set", f"params.Ca={Ca}", "--set", f"interface.model={model}",
+           "--set", f"params.aH={aH!r}", "--set", f"params.Ca={Ca}", "--set", f"interface.model={model}",
            "--out", str(Path(root) / name), "--end-time", str(end)]
     return cmd + (["--restart", "latest"] if restart else [])
 
@@ -81,7 +81,7 @@ def run(args):
         return f"{name}: exit {rc}"
 
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-        for msg in ex.map(one, RUNS):
+        for msg in ex.map(one, sorted(RUNS, key=lambda r: -r[4])):  # the longest first
             print(msg, flush=True)
 
 

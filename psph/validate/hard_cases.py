@@ -20,8 +20,9 @@ for an inviscid thread), side 4 R0, rho = 1, mu = 0.002, sigma = 1 (Oh =
 mu / sqrt(rho sigma R0) = 0.0063), perturbed in its radius (below) or, with
 the option amplitude, started with a radial velocity u_r = amplitude U_c
 cos(2 pi z / L) (U_c = sqrt(sigma / (rho R0))).
-It thins at z = L/2 and breaks: the drop particles' connected components
-(particles closer than 1.5 dx) holding at least 5 % of its particles are
+It thins at z = L/2 and breaks: the thread's particles (csf: its phase;
+diffuse: C > 0, see _observe_filament) form connected components
+(particles closer than 1.5 dx); those holding at least 5 % of its particles are
 counted over time, and "broken" needs, in two consecutive samples, two or
 more of them or an empty neck slab (one wavelength in the periodic box
 pinches into one drop joined across z = 0 / L; a rough interface sheds a few
