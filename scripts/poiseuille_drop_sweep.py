@@ -103,15 +103,18 @@ def _snapshots(d, a=1.0):
             t = float(h.attrs["time"])
             x, v = np.array(h["x"]), np.array(h["v"])
             ph, kind = np.array(h["phase"]), np.array(h["kind"])
+            C = np.array(h["C"]) if cfg["interface"]["model"] == "diffuse" else None
         fl = kind == 0
-        drop = fl & (ph == 1)
+        # the drop: its phase (csf); C > 0 (diffuse: the C = 0 level is the interface, and the
+        # particles labelled with the drop's phase drift across it), as drops.csv takes it
+        drop = fl & ((ph == 1) if C is None else (C > 0.0))
         vol = np.ones(int(drop.sum()))
         c = circular_mean(x[drop], vol, lo, lengths, periodic)
         xu = unwrap(x[drop], c, lengths, periodic)
         c = xu.mean(axis=0)
         front, rear = axial_extent(xu, c, dx, 0)
         sep = (x[:, 0] - c[0] + 0.5 * Lx) % Lx - 0.5 * Lx
-        far = fl & (ph == 0) & (np.abs(sep) > 2 * a) & (np.abs(x[:, 1]) < 0.25 * a)
+        far = fl & ~drop & (np.abs(sep) > 2 * a) & (np.abs(x[:, 1]) < 0.25 * a)
         mid = np.abs(xu[:, 2] - c[2]) < dx
         out.append((t, float(v[far, 0].mean()), front, rear, (xu[mid, 0] - c[0], xu[mid, 1])))
     return out
