@@ -35,13 +35,18 @@
 # drops.csv's vx is the drop's mass-weighted mean velocity; cx is continuous
 # (unwrapped across the periodic boundary), so its slope is U_d as well.
 #
-# Measured (csf, N = 10 per diameter, 1 rank, 824 s): U_d = 0.952 U_c over
+# Measured (csf, N = 10 per diameter, 1 rank, 824 s, p_b sigma/h): U_d = 0.952 U_c over
 # t in [1.13, 1.5] (reference 0.95: +0.3 %); U_d / U_c with U_c the matrix's
 # centreline speed measured far from the drop in the same run: 0.941-0.952 at
 # every snapshot (the channel flow itself rings by +-4 % early on; the drop
-# follows it); D = 0.002.  At lam = 0.25 (--set params.lam=0.25, 638 s) the
-# reference 0.977 is MISSED: U_d = 1.026 U_c, faster than the centreline
-# itself (docs/validation.md, "Poiseuille drop").  Run it:
+# follows it); D = 0.002; the same at this file's p_b 0.5 sigma/h (session 7):
+# 0.952 U_c.  At lam = 0.25 (--set params.lam=0.25, 638 s) the reference
+# 0.977 is MISSED: U_d = 1.026 U_c (1.018 at 0.5 sigma/h), faster than the
+# centreline itself (docs/validation.md, "Poiseuille drop").  Sizes x Ca
+# (scripts/poiseuille_drop_sweep.py; a/H = 1/3 ... 5/7, Ca = 0.1 ... 0.9):
+# small drops within 0.8 % of the limit at every Ca; large drops deform more
+# with Ca into a bullet (pointed front, flattened rear) and move faster
+# (U_d / U_c 0.889 -> 0.907 at a/H = 0.625, Ca 0.1 -> 0.5).  Run it:
 #   python -m psph configs/poiseuille_drop.yaml                  (drops.csv, drops.png)
 #   python -m psph configs/poiseuille_drop.yaml --set interface.model=diffuse
 # Cost: ~15,600 particles, ~1,350 steps to t = 1.5 (python -m psph check);

@@ -13,7 +13,8 @@ of the run) against the small-drop limit 1 - lam (a/H)^2 / (3 lam + 2) and
 against the matrix's centreline speed U_c measured in the same run far from the
 drop (|x - c_x| > 2a, |y| < a/4, mean over the snapshots of the last quarter:
 the drop's resistance slows the whole periodic, body-force-driven channel, so
-the two ratios differ for large drops), the deformation D, and the tip
+the two ratios differ for large drops), the deformation D (signed: + for a drop
+long along the flow, - for one long across the gap), and the tip
 distances front / rear of the last snapshot (psph.diagnostics.drops.axial_extent:
 a pointed front and a flattened rear give front > rear).  It writes the numbers
 as JSON and a picture: U_d / U_c against a/H per Ca, D and the tips against Ca,
@@ -138,6 +139,9 @@ def report(args):
         t = np.array([float(r["t"]) for r in rows])
         vx = np.array([float(r["vx"]) for r in rows])
         D = np.array([float(r["D"]) for r in rows])
+        ang = np.array([float(r["angle"]) for r in rows])
+        # D with the sign of the orientation: + long along the flow, - long across the gap
+        D = np.where(np.abs(np.nan_to_num(ang)) <= 45.0, D, -D)
         ncomp = max(int(r["n_components"]) for r in rows)
         T = t[-1]
         late = t >= 0.75 * T
@@ -156,12 +160,12 @@ def report(args):
             "series": {"t": t[::10].tolist(), "vx": vx[::10].tolist(), "D": D[::10].tolist()},
             "_section": snaps[-1][4],
         })
-    print("| a/H | Ca | model | t end | U_d | small-drop limit | U_d / U_c(measured) | U_c(measured) | D (late) | front / rear at the end |")
+    print("| a/H | Ca | model | t end | U_d | small-drop limit | U_d / U_c(measured) | U_c(measured) | D (late, signed) | front / rear at the end |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in res:
-        print(f"| {r['a_over_H']} | {r['Ca']} | {r['model']} | {r['t_end']:.1f} | {r['U_d']:.3f} "
+        print(f"| {r['a_over_H']:.3g} | {r['Ca']} | {r['model']} | {r['t_end']:.1f} | {r['U_d']:.3f} "
               f"| {r['U_d_small_drop']:.3f} ({100 * (r['U_d'] / r['U_d_small_drop'] - 1):+.1f} %) "
-              f"| {r['U_d_over_U_c_measured']:.3f} | {r['U_c_measured']:.3f} | {r['D_late']:.4f} "
+              f"| {r['U_d_over_U_c_measured']:.3f} | {r['U_c_measured']:.3f} | {r['D_late']:+.4f} "
               f"| {r['front_end']:.2f} / {r['rear_end']:.2f} |")
     if args.json:
         Path(args.json).write_text(json.dumps([{k: v for k, v in r.items() if not k.startswith("_")} for r in res],
@@ -179,37 +183,40 @@ def _plot(res, path):
     import matplotlib.pyplot as plt
 
     csf = [r for r in res if r["model"] == "csf"]
-    secs = [r for r in res if r["a_over_H"] >= 0.5]
-    fig = plt.figure(figsize=(13, 7.5))
-    gs = fig.add_gridspec(2, max(3, len(secs)))
-    ax = fig.add_subplot(gs[0, 0])
-    s = np.linspace(0, 0.7, 50)
+    secs = [r for r in res if r["a_over_H"] >= 0.6][:6]
+    fig = plt.figure(figsize=(14, 8))
+    gs = fig.add_gridspec(2, 6, height_ratios=[1.0, 0.9])
+    ax = fig.add_subplot(gs[0, 0:2])
+    s = np.linspace(0, 0.75, 50)
     ax.plot(s, 1 - s * s / 5, "k:", lw=1, label="small-drop limit (lam = 1)")
-    for Ca in sorted({r["Ca"] for r in csf}):
+    for k, Ca in enumerate(sorted({r["Ca"] for r in csf})):
         rr = sorted((r for r in csf if r["Ca"] == Ca), key=lambda r: r["a_over_H"])
-        ax.plot([r["a_over_H"] for r in rr], [r["U_d"] for r in rr], "o-", label=f"U_d, Ca = {Ca}")
-        ax.plot([r["a_over_H"] for r in rr], [r["U_d_over_U_c_measured"] for r in rr], "x--", lw=0.8,
+        ax.plot([r["a_over_H"] for r in rr], [r["U_d_over_U_c_measured"] for r in rr], "o-", color=f"C{k}",
                 label=f"U_d / U_c(measured), Ca = {Ca}")
-    ax.set_xlabel("a / H"); ax.set_ylabel("drop speed / U_c"); ax.legend(fontsize=6); ax.set_title("drop speed (CSF)")
-    ax = fig.add_subplot(gs[0, 1])
+        ax.plot([r["a_over_H"] for r in rr], [r["U_d"] for r in rr], "x:", color=f"C{k}", lw=0.8)
+    ax.set_xlabel("a / H"); ax.set_ylabel("drop speed (x: U_d / U_c drop-free)"); ax.legend(fontsize=7)
+    ax.set_title("drop speed (CSF, last quarter of each run)", fontsize=9)
+    ax = fig.add_subplot(gs[0, 2:4])
     for aH in sorted({r["a_over_H"] for r in csf}):
         rr = sorted((r for r in csf if r["a_over_H"] == aH), key=lambda r: r["Ca"])
-        ax.plot([r["Ca"] for r in rr], [r["D_late"] for r in rr], "o-", label=f"a/H = {aH}")
-    ax.set_xlabel("Ca"); ax.set_ylabel("D (late mean)"); ax.legend(fontsize=7); ax.set_title("deformation (CSF)")
-    ax = fig.add_subplot(gs[0, 2])
+        ax.plot([r["Ca"] for r in rr], [r["D_late"] for r in rr], "o-", label=f"a/H = {aH:.3g}")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("Ca"); ax.set_ylabel("D (+ long along the flow, - across the gap)"); ax.legend(fontsize=7)
+    ax.set_title("deformation (CSF)", fontsize=9)
+    ax = fig.add_subplot(gs[0, 4:6])
     for aH in sorted({r["a_over_H"] for r in csf}):
         rr = sorted((r for r in csf if r["a_over_H"] == aH), key=lambda r: r["Ca"])
-        ax.plot([r["Ca"] for r in rr], [r["front_end"] - r["rear_end"] for r in rr], "o-", label=f"a/H = {aH}")
+        ax.plot([r["Ca"] for r in rr], [r["front_end"] - r["rear_end"] for r in rr], "o-", label=f"a/H = {aH:.3g}")
     ax.set_xlabel("Ca"); ax.set_ylabel("front - rear tip distance / a"); ax.legend(fontsize=7)
-    ax.set_title("front-rear asymmetry (end)")
+    ax.set_title("pointed front, flat rear (end of run)", fontsize=9)
     for k, r in enumerate(secs):
         ax = fig.add_subplot(gs[1, k])
         xs, ys = r["_section"]
-        ax.scatter(xs, ys, s=6, c="C3")
+        ax.scatter(xs, ys, s=5, c="C3")
         H = 1.0 / r["a_over_H"]
         ax.axhline(H, color="k", lw=1); ax.axhline(-H, color="k", lw=1)
-        ax.set_xlim(-1.6, 1.6); ax.set_ylim(-H - 0.1, H + 0.1); ax.set_aspect("equal")
-        ax.set_title(f"a/H {r['a_over_H']}, Ca {r['Ca']}, {r['model']}\nt = {r['t_end']:.1f}, flow ->", fontsize=8)
+        ax.set_xlim(-1.5, 1.5); ax.set_ylim(-H - 0.1, H + 0.1); ax.set_aspect("equal")
+        ax.set_title(f"a/H {r['a_over_H']:.3g}, Ca {r['Ca']}, {r['model']}\nt = {r['t_end']:.1f}, flow ->", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
