@@ -304,9 +304,8 @@ def _observe_filament(sim, history, opts):
     labels = _thread_measures(x, drop, dx, dom.lo, dom.hi, dom.periodic)
     if sim.model.interface == "diffuse":
         P = sim.P
-        C = _gather(sim, P.real("C")[P.real("kind") == 0])[0]
-        sign = 1.0  # C = +1 is interface.liquid, the thread's phase
-        history[-1] = history[-1] + _thread_measures(x, sign * C > 0.0, dx, dom.lo, dom.hi, dom.periodic) + labels
+        C = _gather(sim, P.real("C")[P.real("kind") == 0])[0]  # C = +1: interface.liquid, the thread
+        history[-1] = history[-1] + _thread_measures(x, C > 0.0, dx, dom.lo, dom.hi, dom.periodic) + labels
     else:
         history[-1] = history[-1] + labels + labels
 
