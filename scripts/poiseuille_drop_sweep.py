@@ -30,7 +30,6 @@ import concurrent.futures as cf
 import csv
 import glob
 import json
-import math
 import os
 import subprocess
 import sys
