@@ -80,6 +80,7 @@ shifting:   # particle regularisation (off by default; for free-surface scenes c
   max_shift: 0.1   # [dx] cap on |delta r| per step, in units of the particle spacing dx (> 0)
   velocity_scale: null   # [m/s] U in the shifting coefficient; null: the current maximum fluid speed (> 0; may be null)
   surface_threshold: 0.95   # [-] fluid particles whose Shepard sum sum_j V_j W_ij is below this are taken as near a free surface and shifted tangentially only (1 inside the fluid, ~0.5 on the surface); walls count as support (>= 0; <= 1)
+  interface_tangential: null   # [-] particles next to another phase are shifted tangentially to the interface only (no transport of mass or C across it); null: on when the scene has an interface model (may be null)
 time:   # time stepping (explicit midpoint predictor-corrector)
   start: 0.0   # [s] start time
   end:   # [required] [s] end time

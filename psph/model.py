@@ -50,6 +50,7 @@ class Model:
     shift_max: float = 0.0  # (m) cap on |delta r| per step
     shift_velocity: float | None = None  # (m/s) U; None: the current max fluid speed
     shift_surface_threshold: float = 0.0  # Shepard sum below which only tangential shift
+    shift_interface_tangential: bool = False  # next to another phase: tangential shift only
     # Surface tension (psph.physics.csf); resolved only when interface.model != none.
     interface: str = "none"  # none | csf | diffuse
     interface_form: str = ""  # csf: stress | curvature; diffuse: stress | potential
@@ -152,6 +153,8 @@ def build_model(cfg: dict) -> Model:
             shift_max=float(sh["max_shift"]) * dx,
             shift_velocity=None if sh["velocity_scale"] is None else float(sh["velocity_scale"]),
             shift_surface_threshold=float(sh["surface_threshold"]),
+            shift_interface_tangential=bool(sh["interface_tangential"]) if sh["interface_tangential"] is not None
+            else itf_cfg.get("model", "none") != "none",
         )
     return Model(
         dim=dim,

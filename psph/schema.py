@@ -291,6 +291,10 @@ SCHEMA = Section(
                                          doc="fluid particles whose Shepard sum sum_j V_j W_ij is below this are "
                                              "taken as near a free surface and shifted tangentially only "
                                              "(1 inside the fluid, ~0.5 on the surface); walls count as support"),
+                "interface_tangential": Key("bool", default=None, nullable=True,
+                                            doc="particles next to another phase are shifted tangentially to the "
+                                                "interface only (no transport of mass or C across it); null: on "
+                                                "when the scene has an interface model"),
             },
             doc="particle regularisation (off by default; for free-surface scenes check surface_threshold)",
         ),

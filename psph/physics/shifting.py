@@ -42,6 +42,21 @@ g_i = sum_j V_j grad_i W_ij, and keeps only the tangential part of the shift
 
     delta r_i <- (I - n_i n_i) delta r_i.
 
+Two-phase interfaces (``interface_tangential``, on for scenes with an
+interface model): a particle with a fluid neighbour of another phase keeps
+only the part of its shift tangential to the interface, the normal being
+that of the other phases' indicator,
+
+    m_i = sum_{j fluid, phase_j != phase_i} V_j grad_i W_ij,
+    delta r_i <- (I - m_i m_i / |m_i|^2) delta r_i,
+
+as at a free surface (the multiphase shifting of Mokos et al., Comput. Part.
+Mech. 4 (2017) 115, treats the interface that way): a normal shift would
+carry particles of one phase (their mass, density and, for DI-SPH, their C)
+across the interface and smear it.  The tangential shift moves a particle
+along its level set, so C needs no Taylor correction (grad C is normal to
+the interface) and stays carried exactly: sum m C is untouched.
+
 Taylor correction (Xu et al. 2009; Lind et al. 2012): a field phi
 carried by the particle is re-interpolated to the shifted position,
 
@@ -78,7 +93,7 @@ N_TENSILE = 4
 
 @njit(cache=True, fastmath=False)
 def shift(n_query, offsets, nbr, wv, fv, h, dim, x, vv, rho, vol, m, kind, phase, rho0, w0, w_dx, R, nexp, D,
-          max_shift, surface_threshold, carry_rho, dr_out, dv_out, drho_out):
+          max_shift, surface_threshold, interface_tangential, carry_rho, dr_out, dv_out, drho_out):
     """delta r (Eqs. 1-3), (delta r . grad) v and (delta r . grad) rho (Eq. 4).
 
     For fluid particles i in [0, n_query); walls get zeros.  Neighbours j may
@@ -91,6 +106,7 @@ def shift(n_query, offsets, nbr, wv, fv, h, dim, x, vv, rho, vol, m, kind, phase
     support = 2.0 * h
     gc = np.zeros(3)  # grad C, Eq. 2
     gn = np.zeros(3)  # plain kernel-gradient sum (surface normal)
+    gm = np.zeros(3)  # other phases' indicator gradient (interface normal)
     gv = np.zeros((3, 3))  # gv[a, b] = d v_a / d x_b, Eq. 4
     gr = np.zeros(3)  # grad rho, Eq. 4
     xij = np.zeros(3)
@@ -105,11 +121,13 @@ def shift(n_query, offsets, nbr, wv, fv, h, dim, x, vv, rho, vol, m, kind, phase
         for a in range(3):
             gc[a] = 0.0
             gn[a] = 0.0
+            gm[a] = 0.0
             gr[a] = 0.0
             dr[a] = 0.0
             for b in range(3):
                 gv[a, b] = 0.0
         s = vol[i] * w0
+        other = False
         for k in range(offsets[i], offsets[i + 1]):
             j = nbr[k]
             r2 = 0.0
@@ -129,6 +147,10 @@ def shift(n_query, offsets, nbr, wv, fv, h, dim, x, vv, rho, vol, m, kind, phase
             for d in range(dim):
                 gc[d] += fac * xij[d]
                 gn[d] += cf * xij[d]
+            if interface_tangential and kind[j] == 0 and phase[j] != phase[i]:
+                other = True
+                for d in range(dim):
+                    gm[d] += cf * xij[d]
             vf = vol[j] * fk
             for a in range(dim):
                 dva = vf * (vv[j, a] - vv[i, a])
@@ -152,6 +174,20 @@ def shift(n_query, offsets, nbr, wv, fv, h, dim, x, vv, rho, vol, m, kind, phase
                     dot += dr[d] * gn[d] * inv
                 for d in range(dim):
                     dr[d] -= dot * gn[d] * inv
+            else:
+                for d in range(dim):
+                    dr[d] = 0.0
+        if other:
+            # Next to another phase: keep the part tangential to the interface.
+            gmm = 0.0
+            for d in range(dim):
+                gmm += gm[d] * gm[d]
+            if gmm > 0.0:
+                dot = 0.0
+                for d in range(dim):
+                    dot += dr[d] * gm[d]
+                for d in range(dim):
+                    dr[d] -= dot * gm[d] / gmm
             else:
                 for d in range(dim):
                     dr[d] = 0.0
@@ -206,7 +242,7 @@ def compute(model, offsets, nbr, P, dt: float, vmax: float, wv, fv) -> Shift:
     drho = np.zeros(n)
     ncap = shift(n, offsets, nbr, wv, fv, model.h, model.dim, A["x"], A["vv"], A["rho"], A["vol"], A["m"],
                  A["kind"], A["phase"], model.rho0, w0, w_dx, R_TENSILE, N_TENSILE, D, model.shift_max,
-                 model.shift_surface_threshold, carry, dr, dv, drho)
+                 model.shift_surface_threshold, model.shift_interface_tangential, carry, dr, dv, drho)
     return Shift(dr, dv, drho, int(ncap), carry)
 
 

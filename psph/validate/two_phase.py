@@ -35,7 +35,9 @@ stress | potential), kernel, h_factor, end, background_pressure (default
 pb_factor sigma / h, pb_factor = 1), sound_speed, init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default h / dx), mobility, laplacian (brookshaw | second_derivative),
-relax_time; shifting (the particle-shifting coefficient, 0: off); tvf (1: the
+relax_time; shifting (the particle-shifting coefficient, 0: off), shift_tangential
+(0: shift across the interface too; default: tangential next to it), shift_velocity
+(U of the shift; default the maximum fluid speed); tvf (1: the
 transport-velocity formulation, p_b only in the advection; background_pressure=0
 then means rho c^2).
 """
@@ -92,7 +94,10 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, si
         "fluid": [{"shape": {"difference": [{"all": True}, drop_shape]}, "phase": "ambient",
                    "velocity": ambient_velocity},
                   {"shape": drop_shape, "phase": "drop", "pressure": p_drop, "velocity": drop_velocity}],
-        **({"shifting": {"enabled": True, "coefficient": float(opts["shifting"])}}
+        **({"shifting": {"enabled": True, "coefficient": float(opts["shifting"]),
+                         **({"interface_tangential": _flag(opts["shift_tangential"])}
+                            if "shift_tangential" in opts else {}),
+                         **({"velocity_scale": float(opts["shift_velocity"])} if "shift_velocity" in opts else {})}}
            if float(opts.get("shifting", 0)) > 0 else {}),
         "time": {"end": float(opts.get("end", end)),
                  **({"cahn_hilliard": opts["cahn_hilliard"]} if "cahn_hilliard" in opts else {})},

@@ -125,3 +125,46 @@ def test_taylor_green_decay_with_shifting(tg30):
     assert on["decay_rate_error"] < 0.1 * off["decay_rate_error"]
     assert on["l1_error"] < 0.08
     assert on["l1_error"] < 0.2 * off["l1_error"]
+
+
+@pytest.mark.parametrize("model", ["csf", "diffuse"])
+def test_no_shift_across_a_two_phase_interface(model):
+    """A jittered drop lattice: next to the other phase only the tangential part
+    of the shift remains (interface_tangential, on by default with an interface
+    model); with it off the same particles move across the interface."""
+    rng = np.random.default_rng(3)
+
+    def shifted(tangential):
+        cfg = {"enabled": True, "velocity_scale": 1.0}
+        if tangential is not None:
+            cfg["interface_tangential"] = tangential
+        sim = _sim("static_drop", 16, {"model": model}, cfg)
+        x = sim.P.real("x")
+        x += rng.uniform(-0.1, 0.1, size=x.shape) * sim.model.dx  # the same jitter for both
+        return sim, _shift_now(sim)[0]
+
+    state = rng.bit_generator.state
+    sim, s = shifted(None)
+    assert sim.model.shift_interface_tangential
+    rng.bit_generator.state = state
+    _, s_off = shifted(False)
+    P, h = sim.P, sim.model.h
+    x, ph = P.real("x"), P.real("phase")
+    drop = ph == sim.model.phase_names.index("drop")
+    # the interface normal at each particle next to the other phase: the other
+    # phase's side, radial for the circle of radius 0.25 around (0.5, 0.5)
+    r = x - 0.5
+    rad = np.hypot(r[:, 0], r[:, 1])
+    near = np.abs(rad - 0.25) < 0.5 * sim.model.dx  # the layers on either side of the circle
+    n = r / rad[:, None]
+    dn = np.abs((s.dr * n).sum(axis=1))
+    dt = np.abs(s.dr[:, 0] * n[:, 1] - s.dr[:, 1] * n[:, 0])
+    dn_off = np.abs((s_off.dr * n).sum(axis=1))
+    assert near.sum() > 20 and drop.sum() > 100
+    # the normal part is removed (up to the discrete normal's tilt from the
+    # radial one) while the tangential part stays
+    assert np.median(dn[near]) < 0.2 * np.median(dn_off[near])
+    assert np.median(dt[near]) > 0.5 * np.median(dn_off[near])
+    # far from the interface the two agree
+    far = np.abs(rad - 0.25) > 2 * h + sim.model.dx
+    assert np.allclose(s.dr[far], s_off.dr[far], rtol=0, atol=1e-14)
