@@ -10,13 +10,20 @@ The pure functions work on plain arrays (tests use synthetic particle sets):
   an area per unit depth), centroid and mean velocity (volume-weighted),
   surface area S (2D: the perimeter), equivalent diameter
   d_eq = sqrt(4 V / pi) (2D) or (6 V / pi)^(1/3) (3D), extent along the
-  vertical axis.  S is the coarea integral of a smoothed indicator: phi(x) =
+  vertical axis, and the foot radius of a component standing on the orifice
+  (below).  S is the coarea integral of a smoothed indicator: phi(x) =
   sum_j V_j W(x - x_j) on a grid (spacing dx/2 in 2D, dx in 3D; Wendland C2,
   smoothing length h), S = int |grad phi| dV / phi_in, with phi_in ~ 1 the
   value inside.  By the coarea formula that is the mean area of the level
   sets of phi, which for a profile symmetric about the interface is the area
   of the interface itself (to O((h/R)^2)); the level set phi = 1/2 sits on
   the lattice "surface" half a spacing outside the outer particles;
+  the foot radius is the equivalent radius of the component's cross-section
+  in the layer one spacing thick on the orifice region's base (3D:
+  sqrt(V_layer / (dx pi)); 2D: the half-width V_layer / (2 dx)), the radius
+  of the bubble's contact with the plate: a bubble held at the orifice's rim
+  has the orifice's radius, and Tate's balance with the foot's diameter
+  instead of the orifice's is the volume the foot can hold;
 * :class:`DetachmentTracker` -- between two samples, a component that is not
   attached to the orifice and whose particles (by global id) were mostly in
   the attached component at the previous sample has just detached, if it
@@ -149,12 +156,22 @@ class Component:
     height: float  # extent along the vertical axis
     attached: bool
     gids: np.ndarray = field(repr=False)
+    foot_radius: float = float("nan")  # cross-section radius on the orifice's base (module docstring)
+
+
+def foot_radius(xv: np.ndarray, vol: np.ndarray, base: float, dx: float, dim: int) -> float:
+    """Equivalent radius of the layer base <= xv < base + dx (xv: the vertical
+    coordinates of one component's particles, vol their volumes)."""
+    V = float(vol[(xv >= base) & (xv < base + dx)].sum())
+    return math.sqrt(V / (dx * math.pi)) if dim == 3 else 0.5 * V / dx
 
 
 def measure(x, vol, v, gid, labels, dx: float, h: float, vertical: int = -1, attached_mask=None,
-            min_particles: int = 1, area: bool = True) -> list[Component]:
+            min_particles: int = 1, area: bool = True, foot_base: float | None = None) -> list[Component]:
     """Components from labelled particles; `attached_mask` flags particles inside
-    the orifice region (a component holding one of them is attached)."""
+    the orifice region (a component holding one of them is attached); with
+    `foot_base` (the orifice region's lower bound along the vertical) the
+    attached ones get their foot radius."""
     dim = x.shape[1]
     vertical = vertical % dim
     spacing = 0.5 * dx if dim == 2 else dx
@@ -172,10 +189,13 @@ def measure(x, vol, v, gid, labels, dx: float, h: float, vertical: int = -1, att
         u = (v[grp] * V[:, None]).sum(axis=0) / Vt if v is not None else np.zeros(dim)
         att = bool(attached_mask[grp].any()) if attached_mask is not None else False
         S = surface_area(x[grp], V, h, spacing) if area else float("nan")
+        foot = (foot_radius(x[grp, vertical], V, foot_base, dx, dim) if att and foot_base is not None
+                else float("nan"))
         out.append(Component(label=int(labels[grp[0]]), n=int(grp.size), volume=Vt, area=S,
                              d_eq=equivalent_diameter(Vt, dim), centroid=c, velocity=u,
                              height=float(np.ptp(x[grp, vertical])) + dx, attached=att,
-                             gids=np.sort(gid[grp]) if gid is not None else np.zeros(0, np.int64)))
+                             gids=np.sort(gid[grp]) if gid is not None else np.zeros(0, np.int64),
+                             foot_radius=foot))
     # the attached bubble first, then the others from the bottom up
     out.sort(key=lambda b: (not b.attached, b.centroid[vertical]))
     return out
@@ -193,6 +213,7 @@ class Detachment:
     centroid: np.ndarray
     n: int
     period: float  # since the previous detachment (nan for the first)
+    foot_radius: float = float("nan")  # of the attached bubble at the sample before
 
 
 class DetachmentTracker:
@@ -209,10 +230,12 @@ class DetachmentTracker:
         self.prev_attached = np.zeros(0, dtype=np.int64)
         self.prev_detached: list[np.ndarray] = []
         self.prev_t = float("nan")
+        self.prev_foot = float("nan")
         self.events: list[Detachment] = []
 
     def update(self, t: float, comps: list[Component]) -> list[Detachment]:
         new = []
+        prev_foot = self.prev_foot
         for c in comps:
             if c.attached or c.gids.size == 0:
                 continue
@@ -225,10 +248,12 @@ class DetachmentTracker:
                     continue
                 period = t - self.events[-1].t if self.events else float("nan")
                 ev = Detachment(index=len(self.events), t=t, t_prev=self.prev_t, volume=c.volume, area=c.area,
-                                d_eq=c.d_eq, centroid=c.centroid.copy(), n=c.n, period=period)
+                                d_eq=c.d_eq, centroid=c.centroid.copy(), n=c.n, period=period,
+                                foot_radius=prev_foot)
                 self.events.append(ev)
                 new.append(ev)
         att = [c.gids for c in comps if c.attached]
+        self.prev_foot = next((c.foot_radius for c in comps if c.attached), float("nan"))
         self.prev_attached = np.unique(np.concatenate(att)) if att else np.zeros(0, dtype=np.int64)
         self.prev_detached = [c.gids for c in comps if not c.attached]
         self.prev_t = t
@@ -243,9 +268,10 @@ class DetachmentTracker:
     # checkpoint state (JSON-able)
     def state_dict(self) -> dict:
         return {"prev_attached": self.prev_attached.tolist(), "prev_detached": [d.tolist() for d in self.prev_detached],
-                "prev_t": self.prev_t, "shed": self.shed,
+                "prev_t": self.prev_t, "shed": self.shed, "prev_foot": self.prev_foot,
                 "events": [{"index": e.index, "t": e.t, "t_prev": e.t_prev, "volume": e.volume, "area": e.area,
-                            "d_eq": e.d_eq, "centroid": e.centroid.tolist(), "n": e.n, "period": e.period}
+                            "d_eq": e.d_eq, "centroid": e.centroid.tolist(), "n": e.n, "period": e.period,
+                            "foot_radius": e.foot_radius}
                            for e in self.events]}
 
     def load_state(self, d: dict) -> None:
@@ -253,6 +279,7 @@ class DetachmentTracker:
         self.prev_detached = [np.asarray(a, dtype=np.int64) for a in d["prev_detached"]]
         self.prev_t = float(d["prev_t"])
         self.shed = int(d.get("shed", 0))
+        self.prev_foot = float(d.get("prev_foot", float("nan")))
         self.events = [Detachment(**{**e, "centroid": np.asarray(e["centroid"], float)}) for e in d["events"]]
 
 
@@ -306,7 +333,7 @@ def check_config(cfg: dict, ctx) -> None:
 
 # --------------------------------------------------------------------------- run-time monitor
 COMPONENT_COLS = ["step", "t", "label", "attached", "n", "volume", "area", "d_eq"]
-DETACH_COLS = ["index", "t", "t_prev_sample", "volume", "area", "d_eq", "n", "period", "frequency"]
+DETACH_COLS = ["index", "t", "t_prev_sample", "volume", "area", "d_eq", "n", "period", "frequency", "foot_radius"]
 
 
 class TimedSampler:
@@ -356,7 +383,8 @@ class BubbleMonitor(TimedSampler):
         axes = "xyz"[: self.dim]
         self.sample_cols = (["step", "t", "n_components", "attached", "attached_n", "attached_volume",
                              "attached_area", "attached_d_eq"] + [f"attached_{a}" for a in axes]
-                            + ["attached_height", "n_detached", "detached_volume", "gas_volume", "n_detachments"])
+                            + ["attached_height", "n_detached", "detached_volume", "gas_volume", "n_detachments",
+                               "attached_foot_radius"])
         self.comp_cols = COMPONENT_COLS + [f"c{a}" for a in axes] + [f"v{a}" for a in axes] + ["height"]
         self.det_cols = DETACH_COLS[:3] + DETACH_COLS[3:7] + [f"c{a}" for a in axes] + DETACH_COLS[7:]
         if restart_state:
@@ -373,6 +401,7 @@ class BubbleMonitor(TimedSampler):
                 # rows written after the checkpoint would be written again: drop them
                 for p in self.paths.values():
                     _truncate_after(p, sim.t, sim.step)
+                self._keep_old_columns()
         # reference values for the summary
         itf = cfg["interface"]
         self.sigma = float(itf.get("sigma") or 0.0)
@@ -390,6 +419,23 @@ class BubbleMonitor(TimedSampler):
             if d is not None:
                 self.orifice_diameter = d
                 break
+
+        self.foot_base = _vertical_base(self.orifice, self.dim, self.vertical)
+
+    def _keep_old_columns(self) -> None:
+        """A restart continuing CSV files begun by an older version, whose headers
+        lack the columns added since: go on writing their columns only, so each
+        file stays one table."""
+        for name, attr in (("bubbles", "sample_cols"), ("detachments", "det_cols")):
+            path, cols = self.paths[name], getattr(self, attr)
+            if not path.exists():
+                continue
+            with open(path) as fh:
+                head = fh.readline().strip().split(",")
+            if head != cols and head == cols[:len(head)]:
+                self.log.info(f"{name}.csv has the older columns: {', '.join(cols[len(head):])} not written "
+                              f"in this run")
+                setattr(self, attr, head)
 
     # ------------------------------------------------------------------ sampling
     def _local(self, sim):
@@ -415,7 +461,8 @@ class BubbleMonitor(TimedSampler):
         gid = np.concatenate([p[3] for p in parts])
         labels = connected_components(x, self.link)
         att = self.orifice.contains(x) if self.orifice is not None else None
-        comps = measure(x, vol, v, gid, labels, self.dx, self.h, self.vertical, att, self.min_particles)
+        comps = measure(x, vol, v, gid, labels, self.dx, self.h, self.vertical, att, self.min_particles,
+                        foot_base=self.foot_base)
         events = self.tracker.update(sim.t, comps)
         self._write(sim, comps, events)
         self._last = (x, labels, comps, sim.t)
@@ -434,15 +481,17 @@ class BubbleMonitor(TimedSampler):
             row += [att.n, att.volume, att.area, att.d_eq, *att.centroid.tolist(), att.height]
         else:
             row += [0, 0.0, 0.0, 0.0] + [float("nan")] * self.dim + [0.0]
-        row += [len(det), sum(c.volume for c in det), sum(c.volume for c in comps), len(self.tracker.events)]
-        _append(self.paths["bubbles"], self.sample_cols, [row])
+        row += [len(det), sum(c.volume for c in det), sum(c.volume for c in comps), len(self.tracker.events),
+                att.foot_radius if att is not None else float("nan")]
+        _append(self.paths["bubbles"], self.sample_cols, [row[:len(self.sample_cols)]])
         _append(self.paths["bubble_components"], self.comp_cols,
                 [[sim.step, sim.t, k, int(c.attached), c.n, c.volume, c.area, c.d_eq, *c.centroid.tolist(),
                   *c.velocity.tolist(), c.height] for k, c in enumerate(comps)])
         if events:
             _append(self.paths["detachments"], self.det_cols,
                     [[e.index, e.t, e.t_prev, e.volume, e.area, e.d_eq, e.n, *e.centroid.tolist(), e.period,
-                      1.0 / e.period if e.period == e.period and e.period > 0 else float("nan")] for e in events])
+                      1.0 / e.period if e.period == e.period and e.period > 0 else float("nan"),
+                      e.foot_radius][:len(self.det_cols)] for e in events])
 
     # ------------------------------------------------------------------ state and summary
     def state_dict(self) -> dict:
@@ -453,6 +502,7 @@ class BubbleMonitor(TimedSampler):
         out = {"detachments": len(ev)}
         if ev:
             out.update(first_t=ev[0].t, first_t_prev=ev[0].t_prev, first_volume=ev[0].volume, first_d_eq=ev[0].d_eq,
+                       first_foot_radius=ev[0].foot_radius,
                        mean_volume=float(np.mean([e.volume for e in ev])),
                        mean_d_eq=float(np.mean([e.d_eq for e in ev])))
         out["frequency"] = self.tracker.frequency()
@@ -463,6 +513,7 @@ class BubbleMonitor(TimedSampler):
             out["t_last"] = float(last[3])
             out["attached_volume_last"] = float(att.volume) if att is not None else 0.0
             out["attached_height_last"] = float(att.height) if att is not None else 0.0
+            out["attached_foot_radius_last"] = float(att.foot_radius) if att is not None else float("nan")
         out["flow_rate"] = self.flow_rate
         out["orifice_diameter"] = self.orifice_diameter
         out["references"] = references(self.dim, self.flow_rate, self.orifice_diameter, self.sigma, self.drho, self.g)
@@ -489,6 +540,16 @@ class BubbleMonitor(TimedSampler):
                      + (f" (attached bubble {s['attached_volume_last'] * scale:.3g} {mm}, "
                         f"{s['attached_height_last'] * 1e3:.3g} mm tall at t = {s['t_last']:.4g} s)"
                         if "t_last" in s else "")]
+        foot = s.get("first_foot_radius", s.get("attached_foot_radius_last", float("nan")))
+        if foot == foot and foot > 0:
+            when = "before the first detachment" if s["detachments"] else "at the last sample"
+            ln = f"foot of the attached bubble {when}: radius {foot * 1e3:.3g} mm"
+            if s.get("orifice_diameter"):
+                ln += f" (orifice {0.5 * s['orifice_diameter'] * 1e3:.3g} mm)"
+            if self.dim == 3 and self.sigma > 0 and self.drho > 0 and self.g > 0:
+                tate = math.pi * 2 * foot * self.sigma / (self.drho * self.g)
+                ln += f"; Tate's volume with the foot's diameter {tate * scale:.3g} {mm}"
+            lines.append(ln)
         if s.get("shed_pieces"):
             lines.append(f"{s['shed_pieces']} small gas piece(s) left the attached bubble (fewer than "
                          f"{self.tracker.min_fraction:.2g} of its particles: not counted as bubbles)")
@@ -548,6 +609,8 @@ class BubbleMonitor(TimedSampler):
             ax[1].legend(fontsize=8)
         ax[1].set_ylabel(f"centroid {vert} [mm]")
         ax[2].plot(t, rows["attached_d_eq"] * 1e3, label="attached d_eq")
+        if "attached_foot_radius" in rows:
+            ax[2].plot(t, 2e3 * rows["attached_foot_radius"], label="attached foot diameter")
         if det:
             ax[2].plot(det["t"], det["d_eq"] * 1e3, "o", label="detached d_eq")
             for tt in np.atleast_1d(det["t"]):
@@ -618,6 +681,16 @@ class BubbleMonitor(TimedSampler):
         fig.savefig(self.out / name, dpi=120)
         plt.close(fig)
         self.n_pictures += 1
+
+
+def _vertical_base(shape, dim: int, vertical: int) -> float | None:
+    """Lower bound of the orifice region along the vertical (a box, or a cylinder
+    along the vertical): the level of the plate the bubble stands on."""
+    if isinstance(shape, Box):
+        return float(np.asarray(shape.lo)[vertical])
+    if isinstance(shape, Cylinder) and dim == 3 and shape.axis == vertical:
+        return float(shape.lo)
+    return None
 
 
 def _transverse_size(shape, dim: int, vertical: int) -> float | None:

@@ -152,6 +152,63 @@ def test_detachment_events_and_frequency_on_a_synthetic_sequence():
     assert np.array_equal(again.prev_attached, tracker.prev_attached)
 
 
+def test_foot_radius_of_a_hemisphere_and_a_bubble_on_a_wide_foot():
+    """The foot radius is the equivalent radius of the attached bubble's layer on the
+    orifice region's base: a hemisphere standing on the plate (z >= 0) has its own
+    radius there, whatever the orifice's; a detached component has none."""
+    dx = 1.0e-4
+    pts = lattice(np.zeros(3), np.full(3, 0.006), dx)
+    c = np.array([0.003, 0.003, 0.0])
+    for R in (1.0e-3, 2.0e-3):
+        hemi = pts[(((pts - c) ** 2).sum(axis=1) <= R * R) & (pts[:, 2] >= 0.0)]
+        above = hemi + [0.0, 0.0, 3 * R]  # the same hemisphere, lifted off the plate
+        x = np.concatenate([hemi, above])
+        labels = connected_components(x, 1.5 * dx)
+        orifice_box = Box(np.array([0.0025, 0.0025, 0.0]), np.array([0.0035, 0.0035, 5e-4]))
+        comps = measure(x, np.full(len(x), dx ** 3), None, np.arange(len(x)), labels, dx, 1.3 * dx,
+                        vertical=2, attached_mask=orifice_box.contains(x), area=False, foot_base=0.0)
+        att = [k for k in comps if k.attached]
+        det = [k for k in comps if not k.attached]
+        assert len(att) == 1 and len(det) == 1
+        assert math.isclose(att[0].foot_radius, R, rel_tol=0.03)
+        assert math.isnan(det[0].foot_radius)
+    # 2D: the half-width of the layer
+    d = disc((0.005, 0.0), 1.2e-3)
+    d = d[d[:, 1] >= 0.0]
+    labels = connected_components(d, 1.5 * DX)
+    (k,) = measure(d, np.full(len(d), DX ** 2), None, np.arange(len(d)), labels, DX, H,
+                   attached_mask=np.ones(len(d), bool), area=False, foot_base=0.0)
+    assert math.isclose(k.foot_radius, 1.2e-3, rel_tol=0.05)
+
+
+def test_a_detachment_records_the_foot_before_it():
+    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
+    bubble = disc((0.010, 0.0012), 1.5e-3)  # cut by the plate y = 0: a foot of ~0.9 mm half-width
+    bubble = bubble[bubble[:, 1] >= 0.0]
+    gid = np.arange(len(bubble))
+    tracker = DetachmentTracker()
+
+    def comps_of(x, g):
+        labels = connected_components(x, 1.5 * DX)
+        return measure(x, np.full(len(x), DX ** 2), None, g, labels, DX, H, attached_mask=orifice.contains(x),
+                       area=False, foot_base=0.0)
+
+    first = comps_of(bubble, gid)
+    assert tracker.update(0.001, first) == []
+    foot = first[0].foot_radius
+    assert math.isclose(foot, math.sqrt(1.5 ** 2 - 1.15 ** 2) * 1e-3, abs_tol=DX)
+    up = bubble[:, 1] >= 0.0010
+    low = bubble[:, 1] < 0.0010 - 1.5 * DX
+    x = np.concatenate([bubble[up] + [0.0, 1e-3], bubble[low]])
+    (ev,) = tracker.update(0.002, comps_of(x, np.concatenate([gid[up], gid[low]])))
+    assert ev.foot_radius == foot
+    import json
+
+    again = DetachmentTracker()
+    again.load_state(json.loads(json.dumps(tracker.state_dict())))
+    assert again.events[0].foot_radius == foot
+
+
 def test_a_small_piece_shed_by_the_bubble_is_not_a_detachment():
     """Gas particles that leave the attached bubble as a small cluster (the noisy gas
     of a 1000:1 interface sheds such pieces) are counted as shed, not as a detached
@@ -243,6 +300,32 @@ def test_monitor_writes_csv_and_plots(tmp_path):
     assert len(comps) == 8 and {c["attached"] for c in comps} == {"0", "1"}
     assert (out / "bubbles.png").exists() and (out / "bubble_last.png").exists()
     assert not (out / "detachments.csv").exists()  # nothing detached
+    # the foot: the attached disc's layer on the orifice box's base (y in [1.7, 1.8) mm,
+    # lattice row y = 1.75 mm: the chord of the r = 0.8 mm disc 0.25 mm below its centre)
+    assert math.isclose(float(first["attached_foot_radius"]), math.sqrt(0.8 ** 2 - 0.25 ** 2) * 1e-3, abs_tol=1e-4)
+    assert "foot of the attached bubble at the last sample" in (out / "bubble_summary.txt").read_text()
+
+
+def test_restart_keeps_the_older_columns_of_bubbles_csv(tmp_path):
+    """A restart continuing a bubbles.csv written before the foot-radius column went
+    on writing the old columns only (one table)."""
+    from psph.parallel.comm import Comm
+    from psph.run import Runner
+
+    cfg = validate(blob_scene(tmp_path))
+    assert Runner(cfg, Comm(MPI.COMM_SELF), max_steps=2).run() == 0
+    out = tmp_path / "out"
+    path = out / "bubbles.csv"
+    rows = list(csv.reader(open(path)))
+    assert rows[0][-1] == "attached_foot_radius"
+    with open(path, "w", newline="") as fh:  # as an older version wrote it
+        csv.writer(fh).writerows([r[:-1] for r in rows])
+    cfg2 = copy.deepcopy(cfg)
+    r = Runner(cfg2, Comm(MPI.COMM_SELF), max_steps=4, restart="latest")
+    assert r.run() == 0
+    rows = list(csv.reader(open(path)))
+    assert rows[0][-1] == "n_detachments"
+    assert len(rows) > 3 and all(len(r) == len(rows[0]) for r in rows)
 
 
 def test_bubbles_config_errors(tmp_path):
