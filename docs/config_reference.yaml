@@ -26,8 +26,9 @@ eos:   # weakly compressible equation of state p = B((rho/rho0)^gamma - 1) + p_b
 density:   # density evaluation
   method: summation   # [-] summation: rho_i = m_i sum_j W_ij (number density, Hu & Adams 2006); continuity: d rho/dt from the velocity divergence (free surfaces) (one of: summation, continuity)
   diffusion: 0.1   # [-] delta of the delta-SPH density diffusion (continuity only; Fourtakas et al. 2019 hydrostatic form); 0: off (>= 0; <= 1)
-viscosity:   # viscous stress: physical (Morris 1997 form) always, artificial optional
+viscosity:   # viscous stress: physical always (form below), artificial optional
   artificial_alpha: 0.0   # [-] Monaghan artificial viscosity alpha (Eq. 7); 0: off (>= 0)
+  form: auto   # [-] physical viscous term. morris: Morris et al. 1997, div(mu grad v) (exact for one fluid); full: the central-pair form of Espanol & Revenga 2003, div(mu (grad v + grad v^T)), which keeps the tangential traction continuous where mu jumps (drops with a viscosity ratio); auto: full where the phases' viscosities differ and their densities are within a factor 10, morris otherwise (one fluid; density ratio 1000: docs/model.md); see psph/physics/momentum.py (one of: auto, morris, full)
 interface:   # two-phase interface (psph/physics/csf.py, psph/physics/diffuse.py)
   model: none   # [-] two-phase interface model. csf: sharp interface, colour = phase (basic SPH, Eq. 12-13, Morris 2000); diffuse: Cahn-Hilliard order parameter C in [-1, 1] (DI-SPH, Eq. 14-25); none: nothing of either is built (one of: none, csf, diffuse)
   sigma: 0.0   # [N/m] surface tension coefficient (>= 0)

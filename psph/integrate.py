@@ -44,10 +44,17 @@ from .physics import shifting
 from .state import Particles
 
 
+# The full viscous form (psph/physics/momentum.py) also damps the dilatation, a stiffer
+# operator than Morris's: the 2D Poiseuille start-up (N = 20, Wendland C2, h = 2 dx) blows
+# up at 0.125 h^2/nu and runs at 0.1 and below; its viscous limit is scaled by 0.6 (margin).
+FULL_FORM_VISCOUS_SCALE = 0.6
+
+
 def time_step(model: Model, vmax: float, amax: float, ch_lambda: float = 0.0) -> tuple[float, str]:
+    fv = FULL_FORM_VISCOUS_SCALE if model.viscous_full_factor > 0 else 1.0
     limits = {
         "acoustic": model.cfl * model.h / (model.c_max + vmax),
-        "viscous": model.viscous_factor * model.h ** 2 / model.nu_max if model.nu_max > 0 else math.inf,
+        "viscous": fv * model.viscous_factor * model.h ** 2 / model.nu_max if model.nu_max > 0 else math.inf,
         "force": model.force_factor * math.sqrt(model.h / amax) if amax > 0 else math.inf,
         "dt_max": model.dt_max,
     }

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .kernels.smoothing import get_kernel
+from .physics import momentum
 
 
 @dataclass
@@ -33,6 +34,7 @@ class Model:
     density_method: str
     density_diffusion: float  # delta (continuity only)
     alpha: float  # artificial viscosity
+    viscous_full_factor: float  # viscosity.form full: its lattice factor (~ d + 2); morris: 0 (physics/momentum.py)
     cfl: float
     viscous_factor: float
     force_factor: float
@@ -175,6 +177,8 @@ def build_model(cfg: dict) -> Model:
         density_method=cfg["density"]["method"],
         density_diffusion=cfg["density"]["diffusion"] if cfg["density"]["method"] == "continuity" else 0.0,
         alpha=cfg["viscosity"]["artificial_alpha"],
+        viscous_full_factor=(momentum.full_form_factor(kinfo.kid, h / dx, dim)
+                             if _full_viscous_form(cfg["viscosity"]["form"], mu, rho0) else 0.0),
         cfl=t["cfl"],
         viscous_factor=t["viscous_factor"],
         force_factor=t["force_factor"],
@@ -208,6 +212,23 @@ def lattice_laplacian_radius(form: int, kid: int, dim: int, dx: float, h: float,
             g = d2wdr2(kid, ri, h, dim) + (dim - 1) * fk
         total += abs(g)
     return total * dx ** dim
+
+
+# viscosity.form auto: the full form only up to this density ratio (docs/model.md: at 1000:1
+# it leaves the light phase's particle noise undamped).
+FULL_FORM_MAX_DENSITY_RATIO = 10.0
+
+
+def _full_viscous_form(form: str, mu, rho0) -> bool:
+    """viscosity.form: `auto` takes the full form where the phases' viscosities differ
+    (Morris's lacks grad(mu) . (grad v)^T there, psph/physics/momentum.py) and their
+    densities are within FULL_FORM_MAX_DENSITY_RATIO, Morris's otherwise."""
+    if form != "auto":
+        return form == "full"
+    mu, rho0 = np.asarray(mu, float), np.asarray(rho0, float)
+    if mu.size < 2 or not np.ptp(mu) > 1e-12 * np.abs(mu).max():
+        return False
+    return bool(rho0.max() <= FULL_FORM_MAX_DENSITY_RATIO * rho0.min())
 
 
 def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, support: float,

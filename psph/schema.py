@@ -215,8 +215,15 @@ SCHEMA = Section(
         "viscosity": Section(
             {
                 "artificial_alpha": Key("float", default=0.0, min=0, doc="Monaghan artificial viscosity alpha (Eq. 7); 0: off"),
+                "form": Key("choice", default="auto", choices=("auto", "morris", "full"),
+                            doc="physical viscous term. morris: Morris et al. 1997, div(mu grad v) (exact for one "
+                                "fluid); full: the central-pair form of Espanol & Revenga 2003, div(mu (grad v + "
+                                "grad v^T)), which keeps the tangential traction continuous where mu jumps "
+                                "(drops with a viscosity ratio); auto: full where the phases' viscosities differ "
+                                "and their densities are within a factor 10, morris otherwise (one fluid; "
+                                "density ratio 1000: docs/model.md); see psph/physics/momentum.py"),
             },
-            doc="viscous stress: physical (Morris 1997 form) always, artificial optional",
+            doc="viscous stress: physical always (form below), artificial optional",
         ),
         "interface": Section(
             {

@@ -305,7 +305,7 @@ class Solver:
             prop, mu, c = A["phase"], m.mu, m.c
         amax2 = momentum.accelerate(n_real, self.offsets, self.nbr, f, A["x"], A["v"], A["vv"], A["kind"],
                                     prop, A["slip"], A["m"], A["rho"], A["p"], A["vol"], mu,
-                                    m.body_force, m.alpha, m.h, c, m.dim, a)
+                                    m.body_force, m.alpha, m.h, c, m.dim, m.viscous_full_factor, a)
         if m.wall_repulsion and self.has_walls:
             walls.lennard_jones(n_real, self.offsets, self.nbr, A["x"], A["kind"], m.dx, m.lj_strength, m.dim, a)
             fl_r = A["kind"][:n_real] == 0

@@ -60,7 +60,9 @@ def _channel(N, opts, moving_top: float | None):
         "eos": {"velocity_scale": 2.5e-5, "mach": 0.1},
         "fluid": [{"shape": {"all": True}, "phase": "water"}],
         "walls": [{"faces": ["y-"]}, {"faces": ["y+"], "velocity": [moving_top or 0.0, 0.0]}],
-        "time": {"end": float(opts.get("end", 1.0))},
+        "time": {"end": float(opts.get("end", 1.0)),
+                 **({"viscous_factor": float(opts["viscous_factor"])} if "viscous_factor" in opts else {})},
+        **({"viscosity": {"form": opts["viscous_form"]}} if "viscous_form" in opts else {}),
     }
     if moving_top is None:
         cfg["body_force"] = [2e-4, 0.0]

@@ -115,7 +115,8 @@ def _bubble_build(N, opts):
         # particle scale (acoustic cell Reynolds number c_air h / nu_air ~ 1000) and its
         # particles, 1000 times lighter, are accelerated 1000 times more by any force
         # residual; without it the velocity in the bubble grows without bound.
-        "viscosity": {"artificial_alpha": float(opts.get("alpha", 0.1))},
+        "viscosity": {"artificial_alpha": float(opts.get("alpha", 0.1)),
+                      **({"form": opts["viscous_form"]} if "viscous_form" in opts else {})},
         "interface": itf,
         "fluid": [{"shape": {"difference": [{"all": True}, shape]}, "phase": "water"},
                   {"shape": shape, "phase": "air"}],

@@ -37,7 +37,8 @@ the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default h / dx), mobility, laplacian (brookshaw | second_derivative),
 relax_time; shifting (the particle-shifting coefficient, 0: off), shift_tangential
 (0: shift across the interface too; default: tangential next to it), shift_velocity
-(U of the shift; default the maximum fluid speed); tvf (1: the
+(U of the shift; default the maximum fluid speed); viscous_form (morris | full,
+viscosity.form); tvf (1: the
 transport-velocity formulation, p_b only in the advection; background_pressure=0
 then means rho c^2).
 """
@@ -99,6 +100,7 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, si
                             if "shift_tangential" in opts else {}),
                          **({"velocity_scale": float(opts["shift_velocity"])} if "shift_velocity" in opts else {})}}
            if float(opts.get("shifting", 0)) > 0 else {}),
+        **({"viscosity": {"form": opts["viscous_form"]}} if "viscous_form" in opts else {}),
         "time": {"end": float(opts.get("end", end)),
                  **({"cahn_hilliard": opts["cahn_hilliard"]} if "cahn_hilliard" in opts else {})},
     }
