@@ -40,9 +40,11 @@
 # centreline speed measured far from the drop in the same run: 0.941-0.952 at
 # every snapshot (the channel flow itself rings by +-4 % early on; the drop
 # follows it); D = 0.002; the same at this file's p_b 0.5 sigma/h (session 7):
-# 0.952 U_c.  At lam = 0.25 (--set params.lam=0.25, 638 s) the reference
-# 0.977 is MISSED: U_d = 1.026 U_c (1.018 at 0.5 sigma/h), faster than the
-# centreline itself (docs/validation.md, "Poiseuille drop").  Sizes x Ca
+# 0.952 U_c.  At lam = 0.25 (--set params.lam=0.25; reference 0.977) the
+# Morris viscous form gave U_d = 1.018 U_c, faster than the centreline; the
+# full form (viscosity.form auto picks it at lam != 1, session 8; 2,223
+# steps, 320 s) gives 0.974 U_c, 0.996 of the measured centreline speed:
+# within 0.3 / 1.9 % (docs/validation.md, "Poiseuille drop").  Sizes x Ca
 # (scripts/poiseuille_drop_sweep.py; a/H = 1/3 ... 5/7, Ca = 0.1 ... 0.9):
 # small drops within 0.8 % of the limit at every Ca; large drops deform more
 # with Ca into a bullet (pointed front, flattened rear) and move faster

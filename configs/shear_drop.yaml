@@ -46,7 +46,9 @@
 # not confinement: Taylor's D within 5 % needs N ~ 25-40 per diameter
 # (a cluster run).  Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10)
 # keep elongating (D 0.59 / 0.61, no breakup): no steady shape at this
-# resolution and periodic length (the drop spans 4.6 a of the 6 a cell).  Run it:
+# resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
+# runs used the Morris viscous form, since session 8 viscosity.form auto takes
+# the full form at lam != 1 (docs/model.md; not rerun).  Run it:
 #   python -m psph configs/shear_drop.yaml --end-time 1.0        (drops.csv, drops.png)
 #   python -m psph configs/shear_drop.yaml --restart latest      (on to t = 2)
 #   python -m psph configs/shear_drop.yaml --set interface.model=diffuse

@@ -92,7 +92,9 @@ class Model:
         )
         return (
             f"{self.dim}D, dx {self.dx:g} m, h {self.h:g} m ({self.kernel}, support {self.support:g} m), "
-            f"EOS B {self.B:.4g} Pa gamma {self.gamma:g}, density {self.density_method}; phases: {ph}"
+            f"EOS B {self.B:.4g} Pa gamma {self.gamma:g}, density {self.density_method}, viscous form "
+            f"{'full (factor %.4g)' % self.viscous_full_factor if self.viscous_full_factor > 0 else 'morris'}; "
+            f"phases: {ph}"
             + (f"; surface tension {self.interface} ({self.interface_form} form), sigma {self.sigma:g} N/m, "
                f"colour 1: {self.phase_names[self.liquid]}" if self.interface != "none" else "")
             + (f"; Cahn-Hilliard: width {self.eps:g} m, mobility {self.mobility:.4g} m^4/(N s)"
