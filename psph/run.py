@@ -148,7 +148,6 @@ class Runner:
                     f"(config keys {', '.join(PHYSICS_KEYS)} must match; only time.end, output and parallel may change)")
             self.sim = Simulation(cfg, comm, particles=particles, state=meta["state"])
             self._restart_meta = meta
-            self._restart_meta = meta
             self.next_snapshot = meta["next_snapshot"]
             self.snap_index = meta["snap_index"]
             self.series = SnapshotSeries.from_directory(comm, self.out / "particles.xdmf", t_max=self.sim.t)

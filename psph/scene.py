@@ -56,9 +56,18 @@ TRANSPORT_FIELDS = (
 )
 
 
+# Field of the full viscous form (viscosity.form full, or auto at a viscosity ratio) only.
+VISCOUS_FULL_FIELDS = (
+    FieldSpec("kv", np.dtype(np.float64), 0, "",
+              "full viscous form: the particle's kernel-moment factor (~ d + 2, psph/physics/momentum.py)"),
+)
+
+
 def model_fields(model: Model) -> tuple:
     """Fields the scene's optional terms need beyond the core ones."""
     extra = TRANSPORT_FIELDS if model.p_transport > 0.0 else ()
+    if model.viscous_full_factor > 0.0:
+        extra = extra + VISCOUS_FULL_FIELDS
     if model.interface == "csf":
         return INTERFACE_FIELDS + extra
     if model.interface == "diffuse":

@@ -303,9 +303,14 @@ class Solver:
             t_di = time.perf_counter() - t_di
         else:
             prop, mu, c = A["phase"], m.mu, m.c
+        full = m.viscous_full_factor > 0.0
+        if full:  # the full viscous form's per-particle factors, on ghosts too
+            momentum.full_form_factors(n_real, self.offsets, self.nbr, f, A["x"], A["vol"], A["kind"], m.dim,
+                                       m.viscous_full_factor, A["kv"])
+            self.halo.refresh(P, ["kv"])
         amax2 = momentum.accelerate(n_real, self.offsets, self.nbr, f, A["x"], A["v"], A["vv"], A["kind"],
                                     prop, A["slip"], A["m"], A["rho"], A["p"], A["vol"], mu,
-                                    m.body_force, m.alpha, m.h, c, m.dim, m.viscous_full_factor, a)
+                                    m.body_force, m.alpha, m.h, c, m.dim, full, A["kv"] if full else A["vol"], a)
         if m.wall_repulsion and self.has_walls:
             walls.lennard_jones(n_real, self.offsets, self.nbr, A["x"], A["kind"], m.dx, m.lj_strength, m.dim, a)
             fl_r = A["kind"][:n_real] == 0

@@ -33,9 +33,13 @@ The viscous part (``viscosity.form``):
   compact supports used here the discrete fourth moment is short of it
   (Wendland C2, h = 1.3 dx: 0.81 of it in 2D, 0.87 in 3D; cubic spline,
   h = 1.5 dx: 0.95 / 0.97), which would lower the viscosity by as much, so the
-  factor is the ratio of the two discrete moments on the initial lattice
-  (:func:`full_form_factor`): the full form then has the Morris form's
-  viscosity in a uniform fluid.  Wall
+  factor is the ratio of the two discrete moments: per particle, of its own
+  neighbours (:func:`full_form_factors`, the pair taking the mean of its two
+  particles' factors), so the full form has the Morris form's viscosity in a
+  uniform fluid whether the particles sit on a lattice or not (a single
+  lattice value, :func:`full_form_factor`, made the channel of the
+  Poiseuille drop 2.4 % slow once the particles had left the lattice, the
+  continuum d + 2 2.0 % fast: docs/validation.md).  Wall
 neighbours enter with their extrapolated pressure and velocity (psph.physics
 .walls); free-slip walls exert no shear.  The optional Monaghan artificial
 viscosity (paper Eq. 7) is  -sum_j m_j Pi_ij grad W_ij  with
@@ -69,12 +73,44 @@ def full_form_factor(kid: int, h_over_dx: float, dim: int) -> float:
 
 
 @njit(cache=True, fastmath=False)
+def full_form_factors(n_query, offsets, nbr, f, x, vol, kind, dim, k_default, k_out):
+    """The full form's factor of each fluid particle i < n_query: its second over its
+    fourth moment of the kernel gradient (isotropic contractions),
+    m2 = -sum V_j F r^2 / d,  m4 = -sum V_j F (r^2 - sum_a x_a^4 / r^2) / (d (d - 1)),
+    over all its neighbours (walls included, with their volumes); on the cubic
+    lattice that is full_form_factor.  Walls get k_default (their pairs use the
+    fluid particle's factor)."""
+    for i in range(n_query):
+        k_out[i] = k_default
+        if kind[i] != 0:
+            continue
+        m2 = 0.0
+        m4 = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            fk = f[k]
+            if fk == 0.0:
+                continue
+            j = nbr[k]
+            r2 = 0.0
+            r4 = 0.0
+            for d in range(dim):
+                xd = x[i, d] - x[j, d]
+                r2 += xd * xd
+                r4 += xd * xd * xd * xd
+            if r2 == 0.0:
+                continue
+            m2 -= vol[j] * fk * r2
+            m4 -= vol[j] * fk * (r2 - r4 / r2)
+        if m4 > 0.0 and m2 > 0.0:
+            k_out[i] = (m2 / dim) / (m4 / (dim * (dim - 1.0)))
+
+
+@njit(cache=True, fastmath=False)
 def accelerate(n_query, offsets, nbr, f, x, v, vv, kind, phase, slip, m, rho, p, vol,
-               mu, g, alpha, h, c, dim, kfull, a_out):
+               mu, g, alpha, h, c, dim, full_stress, kv, a_out):
     """a_out[i] for fluid particles i < n_query; walls get 0. Returns max |a|^2.
-    kfull > 0: the viscous form `full` with that factor (module docstring,
-    full_form_factor); 0: Morris's."""
-    full_stress = kfull > 0.0
+    full_stress: the viscous form `full` with the per-particle factors kv
+    (module docstring, full_form_factors; any array when off), else Morris's."""
     amax2 = 0.0
     for i in range(n_query):
         for d in range(dim):
@@ -106,9 +142,10 @@ def accelerate(n_query, offsets, nbr, f, x, v, vv, kind, phase, slip, m, rho, p,
             xij2 = x[i, 2] - x[j, 2] if dim > 2 else 0.0
             vij2 = vv[i, 2] - vv[j, 2] if dim > 2 else 0.0
             if full_stress and eta != 0.0:
-                # (d + 2) (x.v) x / r^2 in place of v: the viscous force along x_ij
+                # k (x.v) x / r^2 in place of v (k ~ d + 2): the viscous force along x_ij
                 r2 = xij0 * xij0 + xij1 * xij1 + xij2 * xij2
-                q = kfull * (xij0 * vij0 + xij1 * vij1 + xij2 * vij2) / r2
+                kij = 0.5 * (kv[i] + kv[j]) if kind[j] == 0 else kv[i]
+                q = kij * (xij0 * vij0 + xij1 * vij1 + xij2 * vij2) / r2
                 vij0 = q * xij0
                 vij1 = q * xij1
                 vij2 = q * xij2

@@ -2,9 +2,10 @@
 
 Exercises every halo refresh of the model: C with the corrector state, the
 wetting colour of the walls with the wall fields, phi (and grad C for the
-stress form) between the potential and force passes, and the initial
-relaxation.  A drop sits on a wall (contact angle 60 degrees) across the slab
-boundaries; every rank also runs the serial reference on COMM_SELF and the
+stress form) between the potential and force passes, the initial
+relaxation, and (viscosity ratio 4, density ratio 2: viscosity.form auto
+picks the full form) the halo refresh of its per-particle factor kv.  A drop
+sits on a wall (contact angle 60 degrees) across the slab boundaries; every rank also runs the serial reference on COMM_SELF and the
 states are compared by global id.  The sum of C is checked on the parallel run.
 """
 from __future__ import annotations

@@ -95,3 +95,46 @@ def test_auto_form_choice():
     assert not _full_viscous_form("morris", [1.0, 0.25], [1.0, 1.0])
     _, m, _ = _accelerations("auto")  # the test scene: equal densities, mu 0.01 / 0.03
     assert m.viscous_full_factor == pytest.approx(4.818, abs=1e-3)
+
+
+def test_per_particle_factor_follows_the_particle_arrangement():
+    """Off the lattice (positions jittered by up to 0.3 dx) the particles' own moment
+    ratios replace the lattice value (they fall towards the continuum d + 2 = 4),
+    and the full form keeps Morris's viscosity in one fluid: the projection of the
+    viscous acceleration on mu/rho lap v is the same for both (measured 0.8936 and
+    0.8927; with the lattice factor for every particle the full form would be ~11 %
+    more viscous here)."""
+    raw = {
+        "name": "jitter", "dim": 2,
+        "domain": {"lo": [0.0, 0.0], "hi": [1.0, 1.0], "periodic": [True, True]},
+        "resolution": {"dx": 1.0 / N, "h_factor": 1.3, "kernel": "wendland_c2"},
+        "phases": {"a": {"rho0": 1.0, "mu": MU_A}},
+        "eos": {"sound_speed": 10.0},
+        "fluid": [{"shape": {"all": True}, "phase": "a"}],
+        "time": {"end": 1.0},
+    }
+
+    def viscous(form):
+        sim = Simulation(validate({**raw, "viscosity": {"form": form}}, source="<test>"), Comm(MPI.COMM_SELF))
+        P, solver, m = sim.P, sim.solver, sim.model
+        x = P.real("x")
+        x += np.random.default_rng(7).uniform(-0.3, 0.3, size=x.shape) * m.dx
+        x %= 1.0
+        acc = []
+        for amp in (1.0, 0.0):  # with and without the flow: the difference is the viscous part
+            P.real("v")[:, 0] = amp * np.sin(2 * math.pi * x[:, 1])
+            solver.prepare(P)
+            a = np.zeros((P.n_real, m.dim))
+            solver.evaluate(P, a, None)
+            P.clear_ghosts()
+            acc.append(a)
+        kv = P.real("kv").copy() if P.has("kv") else None
+        return acc[0] - acc[1], x.copy(), kv, m.viscous_full_factor
+
+    am, x, _, _ = viscous("morris")
+    af, _, kv, k_lattice = viscous("full")
+    exact = -MU_A * (2 * math.pi) ** 2 * np.sin(2 * math.pi * x[:, 1])
+    proj = lambda a: float(np.sum(a[:, 0] * exact) / np.sum(exact * exact))  # noqa: E731
+    assert 4.0 < kv.mean() < k_lattice - 0.3  # measured 4.33 against 4.82
+    assert abs(proj(af) - proj(am)) < 0.01
+    assert 0.8 < proj(am) < 1.0  # (the disordered sums' own error: 0.89)
