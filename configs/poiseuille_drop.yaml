@@ -43,8 +43,8 @@
 # 0.952 U_c.  At lam = 0.25 (--set params.lam=0.25; reference 0.977) the
 # Morris viscous form gave U_d = 1.018 U_c, faster than the centreline; the
 # full form (viscosity.form auto picks it at lam != 1, session 8; 2,223
-# steps, 320 s) gives 0.974 U_c, 0.996 of the measured centreline speed:
-# within 0.3 / 1.9 % (docs/validation.md, "Poiseuille drop").  Sizes x Ca
+# steps) gives 0.982 U_c, 0.997 of the measured centreline speed: within
+# 0.5 / 2.0 % (docs/validation.md, "Poiseuille drop").  Sizes x Ca
 # (scripts/poiseuille_drop_sweep.py; a/H = 1/3 ... 5/7, Ca = 0.1 ... 0.9):
 # small drops within 0.8 % of the limit at every Ca; large drops deform more
 # with Ca into a bullet (pointed front, flattened rear) and move faster
