@@ -31,7 +31,6 @@ EXIT_OK, EXIT_ERROR, EXIT_INPUT, EXIT_UNSTABLE, EXIT_CHECKPOINTED = 0, 1, 2, 3, 
 PHYSICS_KEYS = ("dim", "params", "domain", "resolution", "phases", "eos", "density", "viscosity",
                 "body_force", "fluid", "walls", "wall_repulsion")
 OPTIONAL_PHYSICS_KEYS = ("inflow", "outflow")  # hashed only when present (earlier hashes stay valid)
-OPTIONAL_PHYSICS_KEYS = ("inflow", "outflow")  # hashed only when present (earlier hashes stay valid)
 
 
 class InputError(ValueError):
@@ -39,9 +38,19 @@ class InputError(ValueError):
 
 
 def physics_hash(cfg: dict) -> str:
+    from .model import _full_viscous_form
+
     sub = {k: cfg[k] for k in PHYSICS_KEYS}
     sub.update({k: cfg[k] for k in OPTIONAL_PHYSICS_KEYS if cfg.get(k)})
-    sub.update({k: cfg[k] for k in OPTIONAL_PHYSICS_KEYS if cfg.get(k)})
+    # viscosity.form (session 8) is hashed only where it resolves to the full form: a
+    # checkpoint of an earlier version (always Morris's form) restarts where Morris's is
+    # what runs now, and is refused where the physics changed
+    visc = dict(cfg["viscosity"])
+    names = list(cfg["phases"])
+    form = visc.pop("form", "morris")
+    if _full_viscous_form(form, [cfg["phases"][n]["mu"] for n in names], [cfg["phases"][n]["rho0"] for n in names]):
+        visc["form"] = "full"
+    sub["viscosity"] = visc
     if cfg.get("interface", {}).get("model", "none") != "none":  # (absent: earlier hashes stay valid)
         sub["interface"] = cfg["interface"]
     return hashlib.sha256(json.dumps(sub, sort_keys=True, default=str).encode()).hexdigest()[:16]

@@ -138,3 +138,21 @@ def test_per_particle_factor_follows_the_particle_arrangement():
     assert 4.0 < kv.mean() < k_lattice - 0.3  # measured 4.33 against 4.82
     assert abs(proj(af) - proj(am)) < 0.01
     assert 0.8 < proj(am) < 1.0  # (the disordered sums' own error: 0.89)
+
+
+def test_restart_hash_unchanged_where_morris_still_runs():
+    """viscosity.form joined the physics hash of checkpoints only where it resolves
+    to the full form: a checkpoint written before the key existed (Morris's form)
+    still restarts a scene that runs Morris's form now."""
+    import copy
+
+    from psph.config import load
+    from psph.run import physics_hash
+
+    root = __import__("pathlib").Path(__file__).resolve().parents[2]
+    for name, lam, same in (("poiseuille_drop.yaml", "1.0", True), ("poiseuille_drop.yaml", "0.25", False),
+                            ("bubble.yaml", None, True)):
+        cfg = load(root / "configs" / name, overrides=[f"params.lam={lam}"] if lam else [])
+        old = copy.deepcopy(cfg)
+        del old["viscosity"]["form"]  # as the resolved config of an earlier version
+        assert (physics_hash(cfg) == physics_hash(old)) is same, (name, lam)
