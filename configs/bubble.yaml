@@ -17,7 +17,7 @@
 # Result (session 5, measured; docs/validation.md "Bubble at an orifice"):
 # the first bubble grows at Q on a foot ~2.2 mm in radius (the orifice's is
 # 1 mm: the contact line is not held at the rim, at 4 particles per orifice
-# nor at 6 (dx = 1/3 mm, session 8: the same foot over the first 13 ms)),
+# nor at 6 (dx = 1/3 mm, session 8: a foot 8 % smaller at 28 ms)),
 # forms a neck at the orifice from ~50 ms and DETACHES at t = 56.5-56.75 ms
 # with V = 91.3 mm^3 (d_eq 5.59 mm): 2.24 x Davidson-Schueler (40.8 mm^3)
 # and 1.98 x Tate (46.2 mm^3) for the 2 mm orifice, i.e. OUTSIDE the band of
