@@ -30,7 +30,10 @@ The pure functions work on plain arrays (tests use synthetic particle sets):
   holds at least ``min_detached_fraction`` of that component's particles
   (smaller pieces are gas shed by the interface, counted, not bubbles): the event
   records the time, volume, area and equivalent diameter; successive events
-  give the bubbling period and frequency.
+  give the bubbling period and frequency.  A component made mostly of the gas
+  of one of the last three detached bubbles is that bubble separating again
+  after a thread of gas rejoined it to the orifice's gas (counted as a
+  re-separation, not as a new bubble).
 
 :class:`BubbleMonitor` is the run-time glue (run.py): every ``every`` seconds
 of simulated time it gathers the gas particles in ``region`` (inflow buffer
@@ -214,10 +217,13 @@ class Detachment:
     n: int
     period: float  # since the previous detachment (nan for the first)
     foot_radius: float = float("nan")  # of the attached bubble at the sample before
+    foot_growth: float = float("nan")  # its median over the samples since the previous event (the growth)
 
 
 class DetachmentTracker:
     """Detachment events from a sequence of component sets (see the module docstring)."""
+
+    KEEP_RELEASED = 3  # detached bubbles remembered for the re-separation test
 
     def __init__(self, min_fraction: float = 0.0):
         # A piece that leaves the attached bubble counts as a detached bubble
@@ -231,7 +237,14 @@ class DetachmentTracker:
         self.prev_detached: list[np.ndarray] = []
         self.prev_t = float("nan")
         self.prev_foot = float("nan")
+        self.growth_feet: list[float] = []  # the attached bubble's foot radius at each sample since the last event
         self.events: list[Detachment] = []
+        # The gas of the last few detached bubbles (global ids): a bubble that
+        # a thread of gas joins to the orifice's gas again after its pinch-off
+        # and that separates once more is the same bubble, not a new one (the
+        # 3D scene's first bubble did that three times within 2 ms, session 9).
+        self.released: list[np.ndarray] = []
+        self.reseparated = 0
 
     def update(self, t: float, comps: list[Component]) -> list[Detachment]:
         new = []
@@ -246,14 +259,24 @@ class DetachmentTracker:
                 if c.gids.size < self.min_fraction * self.prev_attached.size:
                     self.shed += 1
                     continue
+                if any(int(np.isin(c.gids, r, assume_unique=True).sum()) > 0.5 * c.gids.size
+                       for r in self.released):
+                    self.reseparated += 1
+                    continue
                 period = t - self.events[-1].t if self.events else float("nan")
                 ev = Detachment(index=len(self.events), t=t, t_prev=self.prev_t, volume=c.volume, area=c.area,
                                 d_eq=c.d_eq, centroid=c.centroid.copy(), n=c.n, period=period,
-                                foot_radius=prev_foot)
+                                foot_radius=prev_foot,
+                                foot_growth=float(np.median(self.growth_feet)) if self.growth_feet else float("nan"))
                 self.events.append(ev)
                 new.append(ev)
+                self.released = (self.released + [np.sort(c.gids)])[-self.KEEP_RELEASED:]
         att = [c.gids for c in comps if c.attached]
+        if new:
+            self.growth_feet = []
         self.prev_foot = next((c.foot_radius for c in comps if c.attached), float("nan"))
+        if self.prev_foot == self.prev_foot and self.prev_foot > 0:
+            self.growth_feet.append(self.prev_foot)
         self.prev_attached = np.unique(np.concatenate(att)) if att else np.zeros(0, dtype=np.int64)
         self.prev_detached = [c.gids for c in comps if not c.attached]
         self.prev_t = t
@@ -269,9 +292,11 @@ class DetachmentTracker:
     def state_dict(self) -> dict:
         return {"prev_attached": self.prev_attached.tolist(), "prev_detached": [d.tolist() for d in self.prev_detached],
                 "prev_t": self.prev_t, "shed": self.shed, "prev_foot": self.prev_foot,
+                "growth_feet": list(self.growth_feet),
+                "released": [r.tolist() for r in self.released], "reseparated": self.reseparated,
                 "events": [{"index": e.index, "t": e.t, "t_prev": e.t_prev, "volume": e.volume, "area": e.area,
                             "d_eq": e.d_eq, "centroid": e.centroid.tolist(), "n": e.n, "period": e.period,
-                            "foot_radius": e.foot_radius}
+                            "foot_radius": e.foot_radius, "foot_growth": e.foot_growth}
                            for e in self.events]}
 
     def load_state(self, d: dict) -> None:
@@ -280,6 +305,9 @@ class DetachmentTracker:
         self.prev_t = float(d["prev_t"])
         self.shed = int(d.get("shed", 0))
         self.prev_foot = float(d.get("prev_foot", float("nan")))
+        self.growth_feet = [float(v) for v in d.get("growth_feet", [])]
+        self.released = [np.asarray(r, dtype=np.int64) for r in d.get("released", [])]
+        self.reseparated = int(d.get("reseparated", 0))
         self.events = [Detachment(**{**e, "centroid": np.asarray(e["centroid"], float)}) for e in d["events"]]
 
 
@@ -333,7 +361,8 @@ def check_config(cfg: dict, ctx) -> None:
 
 # --------------------------------------------------------------------------- run-time monitor
 COMPONENT_COLS = ["step", "t", "label", "attached", "n", "volume", "area", "d_eq"]
-DETACH_COLS = ["index", "t", "t_prev_sample", "volume", "area", "d_eq", "n", "period", "frequency", "foot_radius"]
+DETACH_COLS = ["index", "t", "t_prev_sample", "volume", "area", "d_eq", "n", "period", "frequency", "foot_radius",
+               "foot_radius_growth"]
 
 
 class TimedSampler:
@@ -491,7 +520,7 @@ class BubbleMonitor(TimedSampler):
             _append(self.paths["detachments"], self.det_cols,
                     [[e.index, e.t, e.t_prev, e.volume, e.area, e.d_eq, e.n, *e.centroid.tolist(), e.period,
                       1.0 / e.period if e.period == e.period and e.period > 0 else float("nan"),
-                      e.foot_radius][:len(self.det_cols)] for e in events])
+                      e.foot_radius, e.foot_growth][:len(self.det_cols)] for e in events])
 
     # ------------------------------------------------------------------ state and summary
     def state_dict(self) -> dict:
@@ -502,11 +531,12 @@ class BubbleMonitor(TimedSampler):
         out = {"detachments": len(ev)}
         if ev:
             out.update(first_t=ev[0].t, first_t_prev=ev[0].t_prev, first_volume=ev[0].volume, first_d_eq=ev[0].d_eq,
-                       first_foot_radius=ev[0].foot_radius,
+                       first_foot_radius=ev[0].foot_radius, first_foot_growth=ev[0].foot_growth,
                        mean_volume=float(np.mean([e.volume for e in ev])),
                        mean_d_eq=float(np.mean([e.d_eq for e in ev])))
         out["frequency"] = self.tracker.frequency()
         out["shed_pieces"] = self.tracker.shed
+        out["reseparations"] = self.tracker.reseparated
         last = getattr(self, "_last", None)
         if last is not None:
             att = next((c for c in last[2] if c.attached), None)
@@ -514,6 +544,8 @@ class BubbleMonitor(TimedSampler):
             out["attached_volume_last"] = float(att.volume) if att is not None else 0.0
             out["attached_height_last"] = float(att.height) if att is not None else 0.0
             out["attached_foot_radius_last"] = float(att.foot_radius) if att is not None else float("nan")
+        gf = self.tracker.growth_feet
+        out["attached_foot_growth"] = float(np.median(gf)) if gf else float("nan")
         out["flow_rate"] = self.flow_rate
         out["orifice_diameter"] = self.orifice_diameter
         out["references"] = references(self.dim, self.flow_rate, self.orifice_diameter, self.sigma, self.drho, self.g)
@@ -540,9 +572,12 @@ class BubbleMonitor(TimedSampler):
                      + (f" (attached bubble {s['attached_volume_last'] * scale:.3g} {mm}, "
                         f"{s['attached_height_last'] * 1e3:.3g} mm tall at t = {s['t_last']:.4g} s)"
                         if "t_last" in s else "")]
-        foot = s.get("first_foot_radius", s.get("attached_foot_radius_last", float("nan")))
+        # the foot while the bubble grew (median of the samples), not the neck at the pinch-off
+        if s["detachments"]:
+            foot, when = s.get("first_foot_growth", float("nan")), "while the first bubble grew (median)"
+        else:
+            foot, when = s.get("attached_foot_growth", float("nan")), "while the bubble grows (median so far)"
         if foot == foot and foot > 0:
-            when = "before the first detachment" if s["detachments"] else "at the last sample"
             ln = f"foot of the attached bubble {when}: radius {foot * 1e3:.3g} mm"
             if s.get("orifice_diameter"):
                 ln += f" (orifice {0.5 * s['orifice_diameter'] * 1e3:.3g} mm)"
@@ -553,6 +588,9 @@ class BubbleMonitor(TimedSampler):
         if s.get("shed_pieces"):
             lines.append(f"{s['shed_pieces']} small gas piece(s) left the attached bubble (fewer than "
                          f"{self.tracker.min_fraction:.2g} of its particles: not counted as bubbles)")
+        if s.get("reseparations"):
+            lines.append(f"{s['reseparations']} time(s) a detached bubble, rejoined to the orifice's gas by a "
+                         f"thread, separated again (the same bubble: not counted again)")
         if Q:
             lines.append(f"flow rate {Q:.4g} {'m^2/s' if self.dim == 2 else 'm^3/s'} (lattice buffer)"
                          + (f", orifice {s['orifice_diameter'] * 1e3:.3g} mm" if s.get("orifice_diameter") else ""))

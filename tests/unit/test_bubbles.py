@@ -202,11 +202,58 @@ def test_a_detachment_records_the_foot_before_it():
     x = np.concatenate([bubble[up] + [0.0, 1e-3], bubble[low]])
     (ev,) = tracker.update(0.002, comps_of(x, np.concatenate([gid[up], gid[low]])))
     assert ev.foot_radius == foot
+    assert ev.foot_growth == foot  # the median of the one sample of growth
+    assert tracker.growth_feet == [tracker.prev_foot]  # a new growth begins with the remainder's foot
     import json
 
     again = DetachmentTracker()
     again.load_state(json.loads(json.dumps(tracker.state_dict())))
     assert again.events[0].foot_radius == foot
+
+
+def test_a_bubble_rejoined_by_a_thread_and_separating_again_is_not_a_new_bubble():
+    """After its pinch-off a bubble can be joined to the orifice's gas again by a thread
+    of single gas particles (single linkage), then separate once more: the same bubble,
+    counted once.  The next bubble, made of new gas, is a new event."""
+    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
+    bubble = disc((0.010, 0.0016), 1.5e-3)
+    bubble = bubble[bubble[:, 1] >= 0.0]
+    gid = np.arange(len(bubble))
+    up = bubble[:, 1] >= 0.0012
+    low = bubble[:, 1] < 0.0012 - 1.5 * DX
+    top, top_id = bubble[up] + [0.0, 1.0e-3], gid[up]
+    base, base_id = bubble[low], gid[low]
+    thread = np.array([[0.010, y] for y in np.arange(0.0012 - 1.5 * DX, 0.0022 + 0.5 * DX, DX)])
+    thread_id = 10_000 + np.arange(len(thread))
+    tracker = DetachmentTracker(min_fraction=0.2)
+
+    def sample(t, parts):
+        x = np.concatenate([p[0] for p in parts])
+        g = np.concatenate([p[1] for p in parts])
+        _, comps = components(x, gid=g, orifice=orifice)
+        return tracker.update(t, comps)
+
+    assert sample(0.001, [(bubble, gid)]) == []
+    (first,) = sample(0.002, [(top, top_id), (base, base_id)])
+    joined = sample(0.003, [(top, top_id), (base, base_id), (thread, thread_id)])  # one component again
+    assert joined == [] and len(tracker.events) == 1
+    assert sample(0.004, [(top + [0.0, 5e-4], top_id), (base, base_id)]) == []  # separates again
+    assert len(tracker.events) == 1 and tracker.reseparated == 1
+    # a new bubble of fresh gas grows and leaves: the second event
+    fresh = disc((0.010, 0.0016), 1.5e-3)
+    fresh = fresh[fresh[:, 1] >= 0.0]
+    fresh_id = 20_000 + np.arange(len(fresh))
+    far = (top + [0.0, 6e-3], top_id)
+    assert sample(0.005, [far, (fresh, fresh_id)]) == []
+    f_up = fresh[:, 1] >= 0.0012
+    f_low = fresh[:, 1] < 0.0012 - 1.5 * DX
+    (second,) = sample(0.006, [far, (fresh[f_up] + [0.0, 1e-3], fresh_id[f_up]), (fresh[f_low], fresh_id[f_low])])
+    assert second.index == 1 and math.isclose(second.period, 0.004)
+    import json
+
+    again = DetachmentTracker()
+    again.load_state(json.loads(json.dumps(tracker.state_dict())))
+    assert again.reseparated == 1 and [len(r) for r in again.released] == [len(r) for r in tracker.released]
 
 
 def test_a_small_piece_shed_by_the_bubble_is_not_a_detachment():
@@ -303,7 +350,10 @@ def test_monitor_writes_csv_and_plots(tmp_path):
     # the foot: the attached disc's layer on the orifice box's base (y in [1.7, 1.8) mm,
     # lattice row y = 1.75 mm: the chord of the r = 0.8 mm disc 0.25 mm below its centre)
     assert math.isclose(float(first["attached_foot_radius"]), math.sqrt(0.8 ** 2 - 0.25 ** 2) * 1e-3, abs_tol=1e-4)
-    assert "foot of the attached bubble at the last sample" in (out / "bubble_summary.txt").read_text()
+    # the summary's foot: the median over the samples
+    med = float(np.median([float(r["attached_foot_radius"]) for r in rows]))
+    summary = (out / "bubble_summary.txt").read_text()
+    assert f"foot of the attached bubble while the bubble grows (median so far): radius {med * 1e3:.3g} mm" in summary
 
 
 def test_restart_keeps_the_older_columns_of_bubbles_csv(tmp_path):
