@@ -49,7 +49,7 @@ phases:
 eos:
   velocity_scale: 0.3
   mach: 0.1
-  background_pressure: 200.0   # > sigma/(2 eps) = 138 Pa, the interface dip; 1000 Pa holds a bubble (bubble.yaml header, session 5); not run at 200
+  background_pressure: 50.0    # as bubble.yaml since session 9 (potential form: no interface pressure dip); not run here
 density:
   method: summation
 viscosity:
@@ -58,6 +58,7 @@ interface:
   model: diffuse
   sigma: 0.072
   liquid: water
+  form: potential     # as bubble.yaml since session 9: holds the contact line at the rim (its header)
   contact_angle: 30.0
 body_force: [0.0, 0.0, -9.81]
 fluid:

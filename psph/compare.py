@@ -73,6 +73,7 @@ class ModelRun:
 # --------------------------------------------------------------------------- running
 def main(argv) -> int:
     from .config import ConfigError, load
+    from .schema import INTERFACE_FORMS
     from .io.snapshot import OutputError
     from .log import get, setup
     from .parallel.comm import world
@@ -101,7 +102,10 @@ def main(argv) -> int:
         base = load(args.config, args.overrides)
         top = Path(args.out) if args.out else Path(str(Path(base["output"]["dir"])) + "_compare")
         for m in models:
-            cfg = load(args.config, args.overrides + [f"interface.model={m}"] + getattr(args, f"set_{m}"))
+            # a form the other model lacks (bubble.yaml's diffuse `potential`) falls back to the
+            # stress form, which both have; the model's own --set-<model> can still choose
+            form = [] if base["interface"]["form"] in INTERFACE_FORMS[m] else ["interface.form=stress"]
+            cfg = load(args.config, args.overrides + [f"interface.model={m}"] + form + getattr(args, f"set_{m}"))
             run = ModelRun(m, top / m)
             runners.append(Runner(cfg, comm, out_dir=str(run.out), max_steps=args.max_steps,
                                   end_time=args.end_time, source=args.config, overwrite=args.overwrite))

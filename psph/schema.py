@@ -358,6 +358,10 @@ SCHEMA = Section(
 )
 
 
+# the capillary-force forms each interface model has (interface.form)
+INTERFACE_FORMS = {"csf": ("stress", "curvature"), "diffuse": ("stress", "potential")}
+
+
 def physical_checks(cfg: dict, ctx) -> None:
     """Cross-key checks: the error names the key that has to change."""
     dim = cfg["dim"]
@@ -443,7 +447,7 @@ def physical_checks(cfg: dict, ctx) -> None:
                                                      f"got {itf['liquid']!r}")
         if not itf["sigma"] > 0.0:
             raise ctx.error(("interface", "sigma"), f"must be > 0 with interface.model '{itf['model']}'")
-        allowed = {"csf": ("stress", "curvature"), "diffuse": ("stress", "potential")}[itf["model"]]
+        allowed = INTERFACE_FORMS[itf["model"]]
         if itf["form"] not in allowed:
             raise ctx.error(("interface", "form"), f"'{itf['form']}' is not a form of interface.model "
                                                    f"'{itf['model']}' (one of: {', '.join(allowed)})")

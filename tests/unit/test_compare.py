@@ -63,3 +63,14 @@ def test_compare_bubble_scene_table(tmp_path):
     assert first["reference"] == pytest.approx(next(iter(s["references"].values())))
     assert first["values"]["csf"] != first["values"]["csf"]  # NaN: nothing detached
     assert (out / "compare_bubbles.png").exists()
+
+
+def test_compare_falls_back_to_the_stress_form_for_a_model_without_the_scenes_form(tmp_path):
+    """bubble.yaml's diffuse `potential` form is not a CSF form: the CSF run takes the
+    stress form (both models have it) instead of failing; the diffuse run keeps its own."""
+    out = tmp_path / "cmp"
+    rc = main(["compare", CFG, "--max-steps", "1", "--out", str(out), "--set", "interface.model=diffuse",
+               "--set", "interface.form=potential"])
+    assert rc == 0
+    assert "form: stress" in (out / "csf" / "config.resolved.yaml").read_text()
+    assert "form: potential" in (out / "diffuse" / "config.resolved.yaml").read_text()
