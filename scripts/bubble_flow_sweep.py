@@ -1,0 +1,117 @@
+"""Flow-rate sweep of configs/bubble.yaml (issue 7: "the trend of detached volume
+with flow rate over at least three flow rates").
+
+    scripts/in-env python scripts/bubble_flow_sweep.py run [--jobs 2] [--root runs/bubble_sweep]
+    scripts/in-env python scripts/bubble_flow_sweep.py report [--root ...] [--json F] [--png F]
+
+`run` starts the runs of RUNS below, one single-rank process each, --jobs at a
+time (a folder that already holds bubble_summary.json is skipped; one cut
+short is continued with --restart latest).  The Q = 100 cm^3/min member is the
+default scene itself; point --root's `q100` at runs/bubble (a symlink) to reuse
+the main command's run instead of running it again.  `report` prints a
+markdown table per flow rate: the first detachment (time, volume, d_eq), its
+ratio to Davidson & Schueler's V = 1.378 Q^1.2 g^-0.6 and to Tate's
+pi d_o sigma / (drho g) (independent of Q), the growth time V/Q, the median foot
+radius of the growth and the re-separations; it writes the numbers as JSON
+and a picture of the detached volume against Q with both correlations.
+"""
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# name, Q [m^3/s], end time [s] (long enough for the first detachment)
+RUNS = [
+    ("q050", 8.333e-7, 0.085),
+    ("q100", 1.667e-6, 0.062),
+    ("q200", 3.333e-6, 0.040),
+]
+G, SIGMA, DRHO, D_O = 9.81, 0.072, 999.0, 0.002
+
+
+def run_one(root: Path, name: str, q: float, end: float) -> str:
+    out = root / name
+    if (out / "bubble_summary.json").exists():
+        return f"{name}: done before, skipped"
+    cmd = [sys.executable, "-m", "psph", str(ROOT / "configs/bubble.yaml"), "--set", f"params.Q={q}",
+           "--set", f"time.end={end}", "--set", f"output.dir={out}"]
+    if (out / "checkpoints").exists():
+        cmd += ["--restart", "latest"]
+    with open(root / f"{name}.log", "w") as log:
+        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
+    return f"{name}: exit {rc}"
+
+
+def report(root: Path, json_path: str | None, png_path: str | None) -> None:
+    rows = []
+    for name, q, _ in RUNS:
+        f = root / name / "bubble_summary.json"
+        if not f.exists():
+            print(f"{name}: no bubble_summary.json (not run or not finished)")
+            continue
+        s = json.loads(f.read_text())
+        ds = 1.378 * q ** 1.2 * G ** -0.6
+        tate = 3.141592653589793 * D_O * SIGMA / (DRHO * G)
+        r = {"name": name, "Q_m3_s": q, "Q_cm3_min": q * 6e7, "detachments": s.get("detachments", 0),
+             "reseparations": s.get("reseparations"), "davidson_schueler_mm3": ds * 1e9, "tate_mm3": tate * 1e9}
+        if s.get("detachments"):
+            r.update(t_ms=s["first_t"] * 1e3, t_prev_ms=s["first_t_prev"] * 1e3, volume_mm3=s["first_volume"] * 1e9,
+                     d_eq_mm=s["first_d_eq"] * 1e3, growth_time_ms=s["first_volume"] / q * 1e3,
+                     ratio_ds=s["first_volume"] / ds, ratio_tate=s["first_volume"] / tate,
+                     foot_growth_mm=s.get("first_foot_growth", float("nan")) * 1e3)
+        rows.append(r)
+    print("| Q [cm^3/min] | first detachment [ms] | V [mm^3] | d_eq [mm] | V/Q [ms] | x DS | x Tate | DS [mm^3] | foot [mm] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        if "volume_mm3" in r:
+            print(f"| {r['Q_cm3_min']:.0f} | {r['t_prev_ms']:.2f}-{r['t_ms']:.2f} | {r['volume_mm3']:.1f} | "
+                  f"{r['d_eq_mm']:.2f} | {r['growth_time_ms']:.1f} | {r['ratio_ds']:.2f} | {r['ratio_tate']:.2f} | "
+                  f"{r['davidson_schueler_mm3']:.1f} | {r['foot_growth_mm']:.2f} |")
+        else:
+            print(f"| {r['Q_cm3_min']:.0f} | none | | | | | | {r['davidson_schueler_mm3']:.1f} | |")
+    if json_path:
+        Path(json_path).write_text(json.dumps(rows, indent=1))
+    if png_path and rows:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        import numpy as np
+        qq = np.linspace(0.5, 3.5, 50) * 1e-6
+        fig, ax = plt.subplots(figsize=(5, 3.6))
+        ax.plot(qq * 6e7, 1.378 * qq ** 1.2 * G ** -0.6 * 1e9, "k--", label="Davidson & Schueler")
+        ax.axhline(rows[0]["tate_mm3"], color="k", ls=":", label="Tate (2 mm)")
+        got = [r for r in rows if "volume_mm3" in r]
+        ax.plot([r["Q_cm3_min"] for r in got], [r["volume_mm3"] for r in got], "o-", label="psph DI-SPH (first bubble)")
+        ax.set_xlabel("Q [cm$^3$/min]")
+        ax.set_ylabel("detached volume [mm$^3$]")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(png_path, dpi=120)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=["run", "report"])
+    ap.add_argument("--root", default="runs/bubble_sweep")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--json")
+    ap.add_argument("--png")
+    a = ap.parse_args()
+    root = Path(a.root)
+    root.mkdir(parents=True, exist_ok=True)
+    if a.what == "run":
+        with cf.ThreadPoolExecutor(a.jobs) as ex:
+            for msg in ex.map(lambda r: run_one(root, *r), RUNS):
+                print(msg)
+    else:
+        report(root, a.json, a.png)
+
+
+if __name__ == "__main__":
+    main()
