@@ -166,6 +166,7 @@ diagnostics:
     region: {box: {lo: [0.0, 0.0, 0.0], hi: [0.009, 0.009, 0.0115]}}
     orifice: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.00125, axis: 2, lo: 0.0, hi: 0.0005}}
     every: 2.5e-4
+    min_detached_volume: 5.0e-9   # 5 mm^3: at Q = 50 cm^3/min the start-up ramp pinches off a 1.9 mm^3 bubble at 4.75 ms
 time:
   end: 0.062           # the first bubble detaches at ~57 ms (header)
 output:

@@ -91,6 +91,7 @@ diagnostics:
     region: {box: {lo: [0.0, 0.0, 0.0], hi: [0.012, 0.012, 0.0145]}}
     orifice: {cylinder: {center: [0.006, 0.006, 0.0], radius: 0.0011, axis: 2, lo: 0.0, hi: 0.0003}}
     every: 2.5e-4
+    min_detached_volume: 5.0e-9   # as bubble.yaml: start-up pinch-offs and neck remnants are shed, not bubbles
 time:
   end: 0.15
 output:

@@ -114,6 +114,7 @@ diagnostics:   # optional run-time diagnostics (off unless enabled)
     link: 1.5   # [dx] particles closer than link * dx belong to one component (> 0)
     min_particles: 3   # [-] components with fewer particles are ignored (>= 1)
     min_detached_fraction: 0.2   # [-] a piece that leaves the attached bubble is a detached bubble only if it holds at least this fraction of the attached bubble's particles; smaller pieces (gas shed by the interface) are counted as shed, not as bubbles (>= 0; <= 1)
+    min_detached_volume: 0.0   # [m^3 (2D: m^2)] and holds at least this volume: a small bubble pinched off by the start-up transient or a remnant of the neck is counted as shed, not as the first bubble (0: no bound) (>= 0)
     every: null   # [s] simulated time between samples; null: output.snapshot_every / 10 (> 0; may be null)
     plot: true   # [-] write bubbles.png and a picture of the gas at each detachment (matplotlib; skipped with a message when it is missing)
   drop:   # drop diagnostics (psph/diagnostics/drops.py): drops.csv, drops.png in the output folder

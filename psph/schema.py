@@ -113,6 +113,10 @@ BUBBLES = Section(
                                      doc="a piece that leaves the attached bubble is a detached bubble only if it "
                                          "holds at least this fraction of the attached bubble's particles; smaller "
                                          "pieces (gas shed by the interface) are counted as shed, not as bubbles"),
+        "min_detached_volume": Key("float", default=0.0, min=0.0, unit="m^3 (2D: m^2)",
+                                   doc="and holds at least this volume: a small bubble pinched off by the start-up "
+                                       "transient or a remnant of the neck is counted as shed, not as the first "
+                                       "bubble (0: no bound)"),
         "every": Key("float", default=None, nullable=True, gt=0, unit="s",
                      doc="simulated time between samples; null: output.snapshot_every / 10"),
         "plot": Key("bool", default=True,

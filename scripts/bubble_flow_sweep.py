@@ -12,13 +12,16 @@ the main command's run instead of running it again.  `report` prints a
 markdown table per flow rate: the first detachment (time, volume, d_eq), its
 ratio to Davidson & Schueler's V = 1.378 Q^1.2 g^-0.6 and to Tate's
 pi d_o sigma / (drho g) (independent of Q), the growth time V/Q, the median foot
-radius of the growth and the re-separations; it writes the numbers as JSON
+radius of the growth (a growth after a shed start-up piece counts from that
+piece: the median is then over the bubble's own growth only approximately)
+and the re-separations; it writes the numbers as JSON
 and a picture of the detached volume against Q with both correlations.
 """
 from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
+import csv
 import json
 import subprocess
 import sys
@@ -33,6 +36,7 @@ RUNS = [
     ("q200", 3.333e-6, 0.040),
 ]
 G, SIGMA, DRHO, D_O = 9.81, 0.072, 999.0, 0.002
+MIN_VOLUME = 5.0e-9  # configs/bubble.yaml diagnostics.bubbles.min_detached_volume
 
 
 def run_one(root: Path, name: str, q: float, end: float) -> str:
@@ -56,6 +60,17 @@ def report(root: Path, json_path: str | None, png_path: str | None) -> None:
             print(f"{name}: no bubble_summary.json (not run or not finished)")
             continue
         s = json.loads(f.read_text())
+        # the first detachment of at least MIN_VOLUME from detachments.csv: the same bound as the
+        # config's diagnostics.bubbles.min_detached_volume, for runs made before that key existed
+        det = root / name / "detachments.csv"
+        events = [e for e in csv.DictReader(open(det))] if det.exists() else []
+        big = [e for e in events if float(e["volume"]) >= MIN_VOLUME]
+        s["detachments"] = len(big)
+        if big:
+            e = big[0]
+            s.update(first_t=float(e["t"]), first_t_prev=float(e["t_prev_sample"]), first_volume=float(e["volume"]),
+                     first_d_eq=float(e["d_eq"]),
+                     first_foot_growth=float(e.get("foot_radius_growth") or "nan"))
         ds = 1.378 * q ** 1.2 * G ** -0.6
         tate = 3.141592653589793 * D_O * SIGMA / (DRHO * G)
         r = {"name": name, "Q_m3_s": q, "Q_cm3_min": q * 6e7, "detachments": s.get("detachments", 0),

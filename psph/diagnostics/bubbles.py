@@ -28,6 +28,7 @@ The pure functions work on plain arrays (tests use synthetic particle sets):
   attached to the orifice and whose particles (by global id) were mostly in
   the attached component at the previous sample has just detached, if it
   holds at least ``min_detached_fraction`` of that component's particles
+  and at least ``min_detached_volume``
   (smaller pieces are gas shed by the interface, counted, not bubbles): the event
   records the time, volume, area and equivalent diameter; successive events
   give the bubbling period and frequency.  A component made mostly of the gas
@@ -225,13 +226,16 @@ class DetachmentTracker:
 
     KEEP_RELEASED = 3  # detached bubbles remembered for the re-separation test
 
-    def __init__(self, min_fraction: float = 0.0):
+    def __init__(self, min_fraction: float = 0.0, min_volume: float = 0.0):
         # A piece that leaves the attached bubble counts as a detached bubble
         # only if it carries at least min_fraction of the attached bubble's
         # particles at the previous sample: single gas particles and small
         # clusters shed by the noisy gas of a 1000:1 interface are not
         # bubbles (they are counted in `shed`).
         self.min_fraction = float(min_fraction)
+        # ... and at least min_volume: at a low flow rate the start-up ramp pinches off a
+        # bubble of a few mm^3 while the attached gas is still small (session 9, Q = 50 cm^3/min)
+        self.min_volume = float(min_volume)
         self.shed = 0
         self.prev_attached = np.zeros(0, dtype=np.int64)
         self.prev_detached: list[np.ndarray] = []
@@ -256,7 +260,7 @@ class DetachmentTracker:
             from_det = max((int(np.isin(c.gids, d, assume_unique=True).sum()) for d in self.prev_detached),
                            default=0)
             if from_att > 0.5 * c.gids.size and from_att > from_det:
-                if c.gids.size < self.min_fraction * self.prev_attached.size:
+                if c.gids.size < self.min_fraction * self.prev_attached.size or c.volume < self.min_volume:
                     self.shed += 1
                     continue
                 if any(int(np.isin(c.gids, r, assume_unique=True).sum()) > 0.5 * c.gids.size
@@ -406,7 +410,7 @@ class BubbleMonitor(TimedSampler):
         self.g = float(np.linalg.norm(g))
         self.out = Path(out_dir)
         self.paths = {k: self.out / f"{k}.csv" for k in ("bubbles", "bubble_components", "detachments")}
-        self.tracker = DetachmentTracker(b["min_detached_fraction"])
+        self.tracker = DetachmentTracker(b["min_detached_fraction"], b["min_detached_volume"])
         self.next_t = cfg["time"]["start"]
         self.n_pictures = 0
         axes = "xyz"[: self.dim]
@@ -586,8 +590,11 @@ class BubbleMonitor(TimedSampler):
                 ln += f"; Tate's volume with the foot's diameter {tate * scale:.3g} {mm}"
             lines.append(ln)
         if s.get("shed_pieces"):
-            lines.append(f"{s['shed_pieces']} small gas piece(s) left the attached bubble (fewer than "
-                         f"{self.tracker.min_fraction:.2g} of its particles: not counted as bubbles)")
+            bound = f"fewer than {self.tracker.min_fraction:.2g} of its particles"
+            if self.tracker.min_volume > 0:
+                bound += f" or under {self.tracker.min_volume * scale:.3g} {mm}"
+            lines.append(f"{s['shed_pieces']} small gas piece(s) left the attached bubble ({bound}: not counted "
+                         f"as bubbles)")
         if s.get("reseparations"):
             lines.append(f"{s['reseparations']} time(s) a detached bubble, rejoined to the orifice's gas by a "
                          f"thread, separated again (the same bubble: not counted again)")

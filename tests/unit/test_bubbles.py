@@ -256,6 +256,25 @@ def test_a_bubble_rejoined_by_a_thread_and_separating_again_is_not_a_new_bubble(
     assert again.reseparated == 1 and [len(r) for r in again.released] == [len(r) for r in tracker.released]
 
 
+def test_a_detached_piece_under_the_volume_bound_is_shed():
+    """min_detached_volume: a piece holding enough of a small attached bubble's particles
+    but under the bound (the start-up pinch-off at a low flow rate) is shed."""
+    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
+    bubble = disc((0.010, 0.0016), 1.5e-3)
+    bubble = bubble[bubble[:, 1] >= 0.0]
+    gid = np.arange(len(bubble))
+    up = bubble[:, 1] >= 0.0012
+    low = bubble[:, 1] < 0.0012 - 1.5 * DX
+    split = np.concatenate([bubble[up] + [0.0, 1.0e-3], bubble[low]])
+    g2 = np.concatenate([gid[up], gid[low]])
+    v_piece = up.sum() * DX ** 2
+    for bound, n_events in ((0.0, 1), (0.99 * v_piece, 1), (1.01 * v_piece, 0)):
+        tracker = DetachmentTracker(min_fraction=0.2, min_volume=bound)
+        tracker.update(0.001, components(bubble, gid=gid, orifice=orifice)[1])
+        events = tracker.update(0.002, components(split, gid=g2, orifice=orifice)[1])
+        assert len(events) == n_events and tracker.shed == 1 - n_events
+
+
 def test_a_small_piece_shed_by_the_bubble_is_not_a_detachment():
     """Gas particles that leave the attached bubble as a small cluster (the noisy gas
     of a 1000:1 interface sheds such pieces) are counted as shed, not as a detached
