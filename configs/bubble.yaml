@@ -14,19 +14,31 @@
 #               the orifice's axis at x = y = 4.5 mm (between lattice rows:
 #               12 lattice points across, 3.0 mm^2 against pi mm^2)
 #
-# Result (session 9, measured; docs/validation.md "Bubble at an orifice"):
-# the first bubble grows at Q on a foot of ~1.2 mm radius (the layer one
-# spacing above the plate; the orifice's is 1 mm: the contact line stays at
-# the rim), forms a neck from ~38 ms and DETACHES at t = 40.75-41.0 ms with
-# V = 66.3 mm^3 (d_eq 5.02 mm): 1.63 x Davidson-Schueler (40.8 mm^3) and
-# 1.44 x Tate (46.2 mm^3) for the 2 mm orifice, i.e. still OUTSIDE the band
-# of the correlations (91.3 mm^3 with the stress form and p_b 150 Pa until
-# session 8, whose foot spread to ~2 mm).  After the pinch-off a thread of
-# gas (one particle wide, C < 0 as well) joins the orifice's gas to the
-# rising bubble again; the monitor counts the bubble once (re-separations
-# are reported, not counted) and no second bubble separates by 62 ms: no
-# frequency at this resolution.  bubble_summary.txt next to this file is
-# the summary the default run printed.
+# Result (session 5, measured; docs/validation.md "Bubble at an orifice"):
+# the first bubble grows at Q on a foot ~2.2 mm in radius (the orifice's is
+# 1 mm: the contact line is not held at the rim, at 4 particles per orifice
+# nor at 6 (dx = 1/3 mm, session 8: a foot 8 % smaller at 28 ms)),
+# forms a neck at the orifice from ~50 ms and DETACHES at t = 56.5-56.75 ms
+# with V = 91.3 mm^3 (d_eq 5.59 mm): 2.24 x Davidson-Schueler (40.8 mm^3)
+# and 1.98 x Tate (46.2 mm^3) for the 2 mm orifice, i.e. OUTSIDE the band of
+# the correlations; Tate's balance with the foot's diameter (4.4 mm) instead
+# of the orifice's gives 101 mm^3, 10 % above the measured volume: the
+# detached volume is set by the foot, not the orifice.  The second bubble
+# grows from the remainder; a frequency needs two detachments (~0.11 s, not
+# in the default end time).  bubble_summary.txt next to this file is the
+# summary the default run printed.
+#
+# Session 9 (docs/validation.md "Bubble at an orifice", "Session 9"):
+# --set interface.form=potential (-C grad phi, paper Eq. 18) HOLDS THE
+# CONTACT LINE AT THE RIM (foot 1.2 mm against ~2 mm; the stress form's
+# gas next to the orifice moves at 2-10 m/s rms in the first 10 ms, the
+# potential form's at 0.3-2) but the neck then does not pinch off by 62 ms:
+# from 41 ms (p_b 50 Pa) the gas at the orifice loses contact with the
+# bubble for 0.25-0.5 ms at a time and is joined again by the next inflow
+# layer; the bubble goes on growing through its neck (99 mm^3 at 60 ms).
+# So the default stays the stress form, which detaches.  The monitor now
+# counts a detachment only after the piece has stayed apart 1 ms
+# (min_separation_time; the stress form's bubble stays apart 3.25 ms).
 #
 # Choices and why:
 # - periodic sides, 9 mm (2 bubble diameters): as in bubble2d.yaml, side walls
@@ -34,15 +46,16 @@
 # - water 12 mm deep (7.5 mm until session 5): the bubble on its 2.2 mm foot
 #   leaves at ~90 mm^3, ~6 mm across and ~8 mm tall on its neck; in the
 #   7.5 mm pool its top reached the surface first.
-# - background pressure 50 Pa (150 Pa in sessions 5-8, 1000 Pa before): a
-#   2D bubble released at rest with the same recipe (scripts/rising_bubble.py)
-#   rises 0.43 mm in 20 ms at 1000 Pa and stops, 1.05 mm at 50 Pa; p_b acts
-#   as a friction against the weak buoyancy stress (rho g R ~ 20 Pa).  150 Pa
-#   was the least that kept the absolute pressure positive across the stress
-#   form's pressure dip (~sigma / (2 eps) = 103 Pa); the potential form has
-#   no dip (its EOS pressure carries no capillary part), and with it 50 Pa
-#   detaches the bubble at 66 mm^3 / 41 ms against 85 mm^3 / 52 ms at 150 Pa
-#   (session 9).  With 1000 Pa the bubble does not lift (sessions 4-5).
+# - background pressure 150 Pa (1000 Pa until session 5): a 2D bubble
+#   released at rest with the same recipe (scripts/rising_bubble.py) rises
+#   0.43 mm in 20 ms at 1000 Pa and stops, 1.05 mm at 50 Pa; p_b acts as a
+#   friction against the weak buoyancy stress (rho g R ~ 20 Pa).  150 Pa
+#   keeps the absolute pressure positive across the interface's pressure dip
+#   (~sigma / (2 eps) = 103 Pa).  With 1000 Pa and the 7.5 mm pool the
+#   bubble stood as a column (73 mm^3 at 45 ms); with 150 Pa in that pool a
+#   dome (72 mm^3 at 45 ms); neither detached.  In this 12 mm pool at
+#   1000 Pa the bubble grows as fast but does not lift (centroid 3.1 mm,
+#   102 mm^3 at 62 ms, no neck): both changes are needed.
 # - dx = 0.5 mm, h = 1.3 dx, Wendland C2: 4 particles across the orifice,
 #   ~11 across the detaching bubble; the cost allows no finer spacing on 2
 #   cores in 30 minutes (dx = 0.35 mm: ~4.4 x the cost).
@@ -56,18 +69,12 @@
 #   water-wetted plate, docs/model.md, physics/diffuse.py wall_colour).  At
 #   this resolution the wall colour saturates near the contact line for any
 #   angle below ~60 deg: 0 and 30 deg give the same foot (session 5).
-# - interface.form potential (-C grad phi, paper Eq. 18; session 9): with the
-#   Korteweg stress form (the default elsewhere) the gas next to the orifice
-#   moved at 2-10 m/s rms in the first 10 ms (potential form: 0.3-2 m/s) and
-#   the contact line spread over the plate to a foot of ~2 mm, at 4 and at 6
-#   particles per orifice; with the potential form it stays at the rim
-#   (foot 1.2 mm at 10 ms against 1.9 mm, at p_b 150 Pa both).
 # - width 0.35 mm (0.7 dx; the default is h = 0.65 mm, a third of the bubble's
 #   radius at 10 ms) and mobility 1e-6 (1/5 of the acoustic rule's 5-7e-6):
 #   with eps = h and M = 5e-6 the gas of the bubble drifted to a liquid-like
 #   colour (Cahn-Hilliard dissolution of a bubble ~3 eps across); with these
 #   two it stays at median C -0.5 .. -0.73.
-# - end 62 ms: 21 ms past the detachment (41 ms), the bubble rising to mid-pool.
+# - end 62 ms: 5 ms past the detachment, the detached bubble rising.
 # - the inflow buffer fills the whole bore of the plate up to its top face
 #   (z = 0): the injected gas enters the pool with C = -1 (with a free bore
 #   above the buffer the wetting bore walls coloured the gas liquid-like).
@@ -89,12 +96,10 @@
 #   (outputs in runs/bubble: bubbles.csv, detachments.csv, bubble_summary.txt,
 #   bubbles.png, bubble_detach_000.png, bubble_last.png, snap_*.h5,
 #   particles.xdmf)
-#   --set interface.model=csf --set interface.form=stress
-#                                        the CSF model (neutral walls): no detachment by 62 ms (a dome on a
-#                                        2.5 mm foot; session 5, p_b 150 Pa)
-#   --set interface.form=stress --set eos.background_pressure=150
-#                                        the default of sessions 5-8 (detaches at 91 mm^3, 56.6 ms)
-#   --set time.end=0.12                  longer (no second bubble separates at this resolution by 62 ms)
+#   --set interface.model=csf            the CSF model (neutral walls): no detachment by 62 ms (a dome on a 2.5 mm foot)
+#   --set interface.form=potential --set eos.background_pressure=50
+#                                        the contact line held at the rim, no pinch-off by 62 ms (session 9)
+#   --set time.end=0.12                  on towards the second detachment (about twice the wall time)
 #   --set params.Q=3.333e-6              another flow rate
 #
 # References (VALIDATION.md): Davidson & Schueler V = 1.378 Q^1.2 g^-0.6 =
@@ -122,7 +127,7 @@ phases:
 eos:
   velocity_scale: 0.3
   mach: 0.25
-  background_pressure: 50.0    # the potential form has no pressure dip at the interface; 150 Pa: 85 mm^3, 1000 Pa: no lift (header)
+  background_pressure: 150.0   # > sigma/(2 eps) = 103 Pa, the interface's pressure dip; 1000 Pa holds the bubble (header)
 density:
   method: summation
 viscosity:
@@ -131,7 +136,6 @@ interface:
   model: diffuse
   sigma: 0.072
   liquid: water
-  form: potential     # -C grad phi (paper Eq. 18): the contact line stays at the rim (stress form: a 2 mm foot; header)
   contact_angle: 30.0
   width: 3.5e-4       # eps = 0.7 dx (not h = 0.65 mm): a sharper colour in a bubble ~3 h across (header)
   mobility: 1.0e-6    # 1/5 of the acoustic rule's: slows the dissolution of the small bubble (header)
@@ -166,7 +170,8 @@ diagnostics:
     region: {box: {lo: [0.0, 0.0, 0.0], hi: [0.009, 0.009, 0.0115]}}
     orifice: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.00125, axis: 2, lo: 0.0, hi: 0.0005}}
     every: 2.5e-4
-    min_detached_volume: 5.0e-9   # 5 mm^3: at Q = 50 cm^3/min the start-up ramp pinches off a 1.9 mm^3 bubble at 4.75 ms
+    min_detached_volume: 5.0e-9   # 5 mm^3: at Q = 50 cm^3/min a start-up pinch-off of 1.9 mm^3 (potential form, session 9)
+    min_separation_time: 1.0e-3   # a pinch-off stays apart (3.25 ms here); the potential form's neck flickers for 0.25-0.5 ms
 time:
   end: 0.062           # the first bubble detaches at ~57 ms (header)
 output:

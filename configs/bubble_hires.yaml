@@ -49,7 +49,7 @@ phases:
 eos:
   velocity_scale: 0.3
   mach: 0.1
-  background_pressure: 50.0    # as bubble.yaml since session 9 (potential form: no interface pressure dip); not run here
+  background_pressure: 200.0   # > sigma/(2 eps) = 138 Pa, the interface dip; 1000 Pa holds a bubble (bubble.yaml header, session 5); not run at 200
 density:
   method: summation
 viscosity:
@@ -58,7 +58,6 @@ interface:
   model: diffuse
   sigma: 0.072
   liquid: water
-  form: potential     # as bubble.yaml since session 9: holds the contact line at the rim (its header)
   contact_angle: 30.0
 body_force: [0.0, 0.0, -9.81]
 fluid:
@@ -92,6 +91,7 @@ diagnostics:
     orifice: {cylinder: {center: [0.006, 0.006, 0.0], radius: 0.0011, axis: 2, lo: 0.0, hi: 0.0003}}
     every: 2.5e-4
     min_detached_volume: 5.0e-9   # as bubble.yaml: start-up pinch-offs and neck remnants are shed, not bubbles
+    min_separation_time: 1.0e-3   # as bubble.yaml: a pinch-off stays apart; a flicker at the neck does not
 time:
   end: 0.15
 output:

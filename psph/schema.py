@@ -113,6 +113,11 @@ BUBBLES = Section(
                                      doc="a piece that leaves the attached bubble is a detached bubble only if it "
                                          "holds at least this fraction of the attached bubble's particles; smaller "
                                          "pieces (gas shed by the interface) are counted as shed, not as bubbles"),
+        "min_separation_time": Key("float", default=0.0, min=0.0, unit="s",
+                                   doc="a detachment counts once the piece has stayed apart from the orifice's "
+                                       "gas this long (its time stays that of the first separate sample); one "
+                                       "that rejoins sooner is a flicker of the contact, not a pinch-off (0: at "
+                                       "once)"),
         "min_detached_volume": Key("float", default=0.0, min=0.0, unit="m^3 (2D: m^2)",
                                    doc="and holds at least this volume: a small bubble pinched off by the start-up "
                                        "transient or a remnant of the neck is counted as shed, not as the first "

@@ -1,11 +1,12 @@
 """Flow-rate sweep of configs/bubble.yaml (issue 7: "the trend of detached volume
 with flow rate over at least three flow rates").
 
-    scripts/in-env python scripts/bubble_flow_sweep.py run [--jobs 2] [--root runs/bubble_sweep]
+    scripts/in-env python scripts/bubble_flow_sweep.py run [--jobs 2] [--root runs/bubble_sweep] [--set KEY=VALUE ...]
     scripts/in-env python scripts/bubble_flow_sweep.py report [--root ...] [--json F] [--png F]
 
-`run` starts the runs of RUNS below, one single-rank process each, --jobs at a
-time (a folder that already holds bubble_summary.json is skipped; one cut
+`run` starts the runs of RUNS below (with the --set overrides: session 9 ran
+`--set interface.form=potential --set eos.background_pressure=50`), one
+single-rank process each, --jobs at a time (a folder that already holds bubble_summary.json is skipped; one cut
 short is continued with --restart latest).  The Q = 100 cm^3/min member is the
 default scene itself; point --root's `q100` at runs/bubble (a symlink) to reuse
 the main command's run instead of running it again.  `report` prints a
@@ -31,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # name, Q [m^3/s], end time [s] (long enough for the first detachment)
 RUNS = [
-    ("q050", 8.333e-7, 0.085),
+    ("q050", 8.333e-7, 0.056),
     ("q100", 1.667e-6, 0.062),
     ("q200", 3.333e-6, 0.040),
 ]
@@ -39,12 +40,12 @@ G, SIGMA, DRHO, D_O = 9.81, 0.072, 999.0, 0.002
 MIN_VOLUME = 5.0e-9  # configs/bubble.yaml diagnostics.bubbles.min_detached_volume
 
 
-def run_one(root: Path, name: str, q: float, end: float) -> str:
+def run_one(root: Path, sets: list, name: str, q: float, end: float) -> str:
     out = root / name
     if (out / "bubble_summary.json").exists():
         return f"{name}: done before, skipped"
     cmd = [sys.executable, "-m", "psph", str(ROOT / "configs/bubble.yaml"), "--set", f"params.Q={q}",
-           "--set", f"time.end={end}", "--set", f"output.dir={out}"]
+           "--set", f"time.end={end}", "--set", f"output.dir={out}"] + [a for kv in sets for a in ("--set", kv)]
     if (out / "checkpoints").exists():
         cmd += ["--restart", "latest"]
     with open(root / f"{name}.log", "w") as log:
@@ -81,7 +82,7 @@ def report(root: Path, json_path: str | None, png_path: str | None) -> None:
                      ratio_ds=s["first_volume"] / ds, ratio_tate=s["first_volume"] / tate,
                      foot_growth_mm=s.get("first_foot_growth", float("nan")) * 1e3)
         rows.append(r)
-    print("| Q [cm^3/min] | first detachment [ms] | V [mm^3] | d_eq [mm] | V/Q [ms] | x DS | x Tate | DS [mm^3] | foot [mm] |")
+    print("| Q [cm^3/min] | first separation >= MIN_VOLUME [ms] | V [mm^3] | d_eq [mm] | V/Q [ms] | x DS | x Tate | DS [mm^3] | foot [mm] |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if "volume_mm3" in r:
@@ -102,7 +103,7 @@ def report(root: Path, json_path: str | None, png_path: str | None) -> None:
         ax.plot(qq * 6e7, 1.378 * qq ** 1.2 * G ** -0.6 * 1e9, "k--", label="Davidson & Schueler")
         ax.axhline(rows[0]["tate_mm3"], color="k", ls=":", label="Tate (2 mm)")
         got = [r for r in rows if "volume_mm3" in r]
-        ax.plot([r["Q_cm3_min"] for r in got], [r["volume_mm3"] for r in got], "o-", label="psph DI-SPH (first bubble)")
+        ax.plot([r["Q_cm3_min"] for r in got], [r["volume_mm3"] for r in got], "o-", label="psph (first separation)")
         ax.set_xlabel("Q [cm$^3$/min]")
         ax.set_ylabel("detached volume [mm$^3$]")
         ax.legend(fontsize=8)
@@ -115,6 +116,8 @@ def main() -> None:
     ap.add_argument("what", choices=["run", "report"])
     ap.add_argument("--root", default="runs/bubble_sweep")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override for every run (repeatable)")
     ap.add_argument("--json")
     ap.add_argument("--png")
     a = ap.parse_args()
@@ -122,7 +125,7 @@ def main() -> None:
     root.mkdir(parents=True, exist_ok=True)
     if a.what == "run":
         with cf.ThreadPoolExecutor(a.jobs) as ex:
-            for msg in ex.map(lambda r: run_one(root, *r), RUNS):
+            for msg in ex.map(lambda r: run_one(root, a.sets, *r), RUNS):
                 print(msg)
     else:
         report(root, a.json, a.png)

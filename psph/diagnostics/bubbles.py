@@ -226,7 +226,7 @@ class DetachmentTracker:
 
     KEEP_RELEASED = 3  # detached bubbles remembered for the re-separation test
 
-    def __init__(self, min_fraction: float = 0.0, min_volume: float = 0.0):
+    def __init__(self, min_fraction: float = 0.0, min_volume: float = 0.0, hold: float = 0.0):
         # A piece that leaves the attached bubble counts as a detached bubble
         # only if it carries at least min_fraction of the attached bubble's
         # particles at the previous sample: single gas particles and small
@@ -249,10 +249,36 @@ class DetachmentTracker:
         # 3D scene's first bubble did that three times within 2 ms, session 9).
         self.released: list[np.ndarray] = []
         self.reseparated = 0
+        # A detachment is confirmed once the piece has stayed apart from the
+        # orifice's gas for `hold` seconds; one that rejoins it sooner was a
+        # flicker of the contact at the orifice (the neck's gas lost contact for
+        # one sample while the next inflow layer arrived: 0.25-0.5 ms with the
+        # potential form, session 9), not a pinch-off.
+        self.hold = float(hold)
+        self.pending: list[tuple[Detachment, np.ndarray]] = []
+        self.flickers = 0
+
+    def _confirm(self, ev: Detachment, gids: np.ndarray, new: list) -> None:
+        ev.index = len(self.events)
+        ev.period = ev.t - self.events[-1].t if self.events else float("nan")
+        self.events.append(ev)
+        new.append(ev)
+        self.released = (self.released + [np.sort(gids)])[-self.KEEP_RELEASED:]
 
     def update(self, t: float, comps: list[Component]) -> list[Detachment]:
         new = []
         prev_foot = self.prev_foot
+        att_now = [c.gids for c in comps if c.attached]
+        att_now = np.unique(np.concatenate(att_now)) if att_now else np.zeros(0, dtype=np.int64)
+        still = []
+        for ev, gids in self.pending:
+            if int(np.isin(gids, att_now, assume_unique=True).sum()) > 0.5 * gids.size:
+                self.flickers += 1  # back at the orifice before the hold: not a pinch-off
+            elif t - ev.t >= self.hold:
+                self._confirm(ev, gids, new)
+            else:
+                still.append((ev, gids))
+        self.pending = still
         for c in comps:
             if c.attached or c.gids.size == 0:
                 continue
@@ -267,14 +293,17 @@ class DetachmentTracker:
                        for r in self.released):
                     self.reseparated += 1
                     continue
-                period = t - self.events[-1].t if self.events else float("nan")
-                ev = Detachment(index=len(self.events), t=t, t_prev=self.prev_t, volume=c.volume, area=c.area,
-                                d_eq=c.d_eq, centroid=c.centroid.copy(), n=c.n, period=period,
+                if any(int(np.isin(c.gids, g, assume_unique=True).sum()) > 0.5 * c.gids.size
+                       for _, g in self.pending):
+                    continue  # the pending piece itself
+                ev = Detachment(index=-1, t=t, t_prev=self.prev_t, volume=c.volume, area=c.area,
+                                d_eq=c.d_eq, centroid=c.centroid.copy(), n=c.n, period=float("nan"),
                                 foot_radius=prev_foot,
                                 foot_growth=float(np.median(self.growth_feet)) if self.growth_feet else float("nan"))
-                self.events.append(ev)
-                new.append(ev)
-                self.released = (self.released + [np.sort(c.gids)])[-self.KEEP_RELEASED:]
+                if self.hold > 0.0:
+                    self.pending.append((ev, np.sort(c.gids)))
+                else:
+                    self._confirm(ev, c.gids, new)
         att = [c.gids for c in comps if c.attached]
         if new:
             self.growth_feet = []
@@ -296,12 +325,10 @@ class DetachmentTracker:
     def state_dict(self) -> dict:
         return {"prev_attached": self.prev_attached.tolist(), "prev_detached": [d.tolist() for d in self.prev_detached],
                 "prev_t": self.prev_t, "shed": self.shed, "prev_foot": self.prev_foot,
-                "growth_feet": list(self.growth_feet),
+                "growth_feet": list(self.growth_feet), "flickers": self.flickers,
+                "pending": [{"event": _event_dict(e), "gids": g.tolist()} for e, g in self.pending],
                 "released": [r.tolist() for r in self.released], "reseparated": self.reseparated,
-                "events": [{"index": e.index, "t": e.t, "t_prev": e.t_prev, "volume": e.volume, "area": e.area,
-                            "d_eq": e.d_eq, "centroid": e.centroid.tolist(), "n": e.n, "period": e.period,
-                            "foot_radius": e.foot_radius, "foot_growth": e.foot_growth}
-                           for e in self.events]}
+                "events": [_event_dict(e) for e in self.events]}
 
     def load_state(self, d: dict) -> None:
         self.prev_attached = np.asarray(d["prev_attached"], dtype=np.int64)
@@ -312,7 +339,19 @@ class DetachmentTracker:
         self.growth_feet = [float(v) for v in d.get("growth_feet", [])]
         self.released = [np.asarray(r, dtype=np.int64) for r in d.get("released", [])]
         self.reseparated = int(d.get("reseparated", 0))
-        self.events = [Detachment(**{**e, "centroid": np.asarray(e["centroid"], float)}) for e in d["events"]]
+        self.events = [_event(e) for e in d["events"]]
+        self.flickers = int(d.get("flickers", 0))
+        self.pending = [(_event(p["event"]), np.asarray(p["gids"], dtype=np.int64)) for p in d.get("pending", [])]
+
+
+def _event_dict(e: Detachment) -> dict:
+    return {"index": e.index, "t": e.t, "t_prev": e.t_prev, "volume": e.volume, "area": e.area, "d_eq": e.d_eq,
+            "centroid": e.centroid.tolist(), "n": e.n, "period": e.period, "foot_radius": e.foot_radius,
+            "foot_growth": e.foot_growth}
+
+
+def _event(d: dict) -> Detachment:
+    return Detachment(**{**d, "centroid": np.asarray(d["centroid"], float)})
 
 
 # --------------------------------------------------------------------------- references
@@ -410,7 +449,7 @@ class BubbleMonitor(TimedSampler):
         self.g = float(np.linalg.norm(g))
         self.out = Path(out_dir)
         self.paths = {k: self.out / f"{k}.csv" for k in ("bubbles", "bubble_components", "detachments")}
-        self.tracker = DetachmentTracker(b["min_detached_fraction"], b["min_detached_volume"])
+        self.tracker = DetachmentTracker(b["min_detached_fraction"], b["min_detached_volume"], b["min_separation_time"])
         self.next_t = cfg["time"]["start"]
         self.n_pictures = 0
         axes = "xyz"[: self.dim]
@@ -541,6 +580,7 @@ class BubbleMonitor(TimedSampler):
         out["frequency"] = self.tracker.frequency()
         out["shed_pieces"] = self.tracker.shed
         out["reseparations"] = self.tracker.reseparated
+        out["flickers"] = self.tracker.flickers
         last = getattr(self, "_last", None)
         if last is not None:
             att = next((c for c in last[2] if c.attached), None)
@@ -595,6 +635,9 @@ class BubbleMonitor(TimedSampler):
                 bound += f" or under {self.tracker.min_volume * scale:.3g} {mm}"
             lines.append(f"{s['shed_pieces']} small gas piece(s) left the attached bubble ({bound}: not counted "
                          f"as bubbles)")
+        if s.get("flickers"):
+            lines.append(f"{s['flickers']} time(s) the gas lost contact with the orifice and regained it within "
+                         f"{self.tracker.hold * 1e3:.3g} ms (a flicker at the neck, not a pinch-off: not counted)")
         if s.get("reseparations"):
             lines.append(f"{s['reseparations']} time(s) a detached bubble, rejoined to the orifice's gas by a "
                          f"thread, separated again (the same bubble: not counted again)")

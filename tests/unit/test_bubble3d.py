@@ -1,6 +1,6 @@
 """The 3D bubble scene (configs/bubble.yaml) at CI size: the shipped config,
 with a narrower and shallower pool, runs 900 steps on one rank (~45 s; at
-the shipped background pressure (150 Pa until session 8) the first few-particle pieces of
+the shipped background pressure of 150 Pa the first few-particle pieces of
 gas leave the orifice one by one for ~600 steps before a bubble stands); the
 inflow buffer creates gas particles with ids from the counter, and the bubble
 monitor writes bubbles.csv, the end-of-run summary with the references and

@@ -256,6 +256,41 @@ def test_a_bubble_rejoined_by_a_thread_and_separating_again_is_not_a_new_bubble(
     assert again.reseparated == 1 and [len(r) for r in again.released] == [len(r) for r in tracker.released]
 
 
+def test_a_separation_shorter_than_the_hold_is_a_flicker_not_a_detachment():
+    """min_separation_time: gas that loses contact with the orifice for one sample and is
+    joined again (the neck at the orifice, session 9) is a flicker; a piece that stays
+    apart for the hold is a detachment, dated at its first separate sample."""
+    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
+    bubble = disc((0.010, 0.0016), 1.5e-3)
+    bubble = bubble[bubble[:, 1] >= 0.0]
+    gid = np.arange(len(bubble))
+    up = bubble[:, 1] >= 0.0012
+    low = bubble[:, 1] < 0.0012 - 1.5 * DX
+    split = (np.concatenate([bubble[up] + [0.0, 1.0e-3], bubble[low]]), np.concatenate([gid[up], gid[low]]))
+    joined = (bubble, gid)
+    far = (np.concatenate([bubble[up] + [0.0, 3.0e-3], bubble[low]]), np.concatenate([gid[up], gid[low]]))
+
+    def run(tracker, frames):
+        got = []
+        for k, (x, g) in enumerate(frames):
+            got += tracker.update(0.001 * (k + 1), components(x, gid=g, orifice=orifice)[1])
+        return got
+
+    flicker = DetachmentTracker(min_fraction=0.2, hold=0.002)
+    assert run(flicker, [joined, split, joined, joined]) == [] and flicker.flickers == 1
+    assert len(run(DetachmentTracker(min_fraction=0.2), [joined, split, joined])) == 1  # no hold: counted
+    held = DetachmentTracker(min_fraction=0.2, hold=0.002)
+    events = run(held, [joined, split, far, far])
+    assert len(events) == 1 and events[0].t == 0.002 and held.flickers == 0 and events[0].index == 0
+    import json
+
+    again = DetachmentTracker(hold=0.002)
+    pend = DetachmentTracker(min_fraction=0.2, hold=0.002)
+    run(pend, [joined, split])
+    again.load_state(json.loads(json.dumps(pend.state_dict())))
+    assert len(again.pending) == 1 and again.pending[0][0].t == 0.002
+
+
 def test_a_detached_piece_under_the_volume_bound_is_shed():
     """min_detached_volume: a piece holding enough of a small attached bubble's particles
     but under the bound (the start-up pinch-off at a low flow rate) is shed."""
