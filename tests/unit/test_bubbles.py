@@ -211,16 +211,22 @@ def test_a_detachment_records_the_foot_before_it():
     assert again.events[0].foot_radius == foot
 
 
+def bubble_on_orifice():
+    """A 2D bubble standing on the orifice box (cut by the plate y = 0), its ids, and the
+    masks of its upper part (y >= 1.2 mm) and of what stays below a gap of 1.5 spacings."""
+    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
+    bubble = disc((0.010, 0.0016), 1.5e-3)
+    bubble = bubble[bubble[:, 1] >= 0.0]
+    up = bubble[:, 1] >= 0.0012
+    low = bubble[:, 1] < 0.0012 - 1.5 * DX
+    return orifice, bubble, np.arange(len(bubble)), up, low
+
+
 def test_a_bubble_rejoined_by_a_thread_and_separating_again_is_not_a_new_bubble():
     """After its pinch-off a bubble can be joined to the orifice's gas again by a thread
     of single gas particles (single linkage), then separate once more: the same bubble,
     counted once.  The next bubble, made of new gas, is a new event."""
-    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
-    bubble = disc((0.010, 0.0016), 1.5e-3)
-    bubble = bubble[bubble[:, 1] >= 0.0]
-    gid = np.arange(len(bubble))
-    up = bubble[:, 1] >= 0.0012
-    low = bubble[:, 1] < 0.0012 - 1.5 * DX
+    orifice, bubble, gid, up, low = bubble_on_orifice()
     top, top_id = bubble[up] + [0.0, 1.0e-3], gid[up]
     base, base_id = bubble[low], gid[low]
     thread = np.array([[0.010, y] for y in np.arange(0.0012 - 1.5 * DX, 0.0022 + 0.5 * DX, DX)])
@@ -260,12 +266,7 @@ def test_a_separation_shorter_than_the_hold_is_a_flicker_not_a_detachment():
     """min_separation_time: gas that loses contact with the orifice for one sample and is
     joined again (the neck at the orifice, session 9) is a flicker; a piece that stays
     apart for the hold is a detachment, dated at its first separate sample."""
-    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
-    bubble = disc((0.010, 0.0016), 1.5e-3)
-    bubble = bubble[bubble[:, 1] >= 0.0]
-    gid = np.arange(len(bubble))
-    up = bubble[:, 1] >= 0.0012
-    low = bubble[:, 1] < 0.0012 - 1.5 * DX
+    orifice, bubble, gid, up, low = bubble_on_orifice()
     split = (np.concatenate([bubble[up] + [0.0, 1.0e-3], bubble[low]]), np.concatenate([gid[up], gid[low]]))
     joined = (bubble, gid)
     far = (np.concatenate([bubble[up] + [0.0, 3.0e-3], bubble[low]]), np.concatenate([gid[up], gid[low]]))
@@ -294,12 +295,7 @@ def test_a_separation_shorter_than_the_hold_is_a_flicker_not_a_detachment():
 def test_a_detached_piece_under_the_volume_bound_is_shed():
     """min_detached_volume: a piece holding enough of a small attached bubble's particles
     but under the bound (the start-up pinch-off at a low flow rate) is shed."""
-    orifice = Box(np.array([0.0085, 0.0]), np.array([0.0115, 0.0003]))
-    bubble = disc((0.010, 0.0016), 1.5e-3)
-    bubble = bubble[bubble[:, 1] >= 0.0]
-    gid = np.arange(len(bubble))
-    up = bubble[:, 1] >= 0.0012
-    low = bubble[:, 1] < 0.0012 - 1.5 * DX
+    orifice, bubble, gid, up, low = bubble_on_orifice()
     split = np.concatenate([bubble[up] + [0.0, 1.0e-3], bubble[low]])
     g2 = np.concatenate([gid[up], gid[low]])
     v_piece = up.sum() * DX ** 2
