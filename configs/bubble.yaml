@@ -23,7 +23,9 @@
 # and 1.98 x Tate (46.2 mm^3) for the 2 mm orifice, i.e. OUTSIDE the band of
 # the correlations; Tate's balance with the foot's diameter (4.4 mm) instead
 # of the orifice's gives 101 mm^3, 10 % above the measured volume: the
-# detached volume is set by the foot, not the orifice.  The second bubble
+# detached volume is set by the foot, not the orifice (session 9 rerun,
+# the same detachment: the foot's median while the bubble grew 1.92 mm,
+# Tate with it 88.7 mm^3).  The second bubble
 # grows from the remainder; a frequency needs two detachments (~0.11 s, not
 # in the default end time).  bubble_summary.txt next to this file is the
 # summary the default run printed.
