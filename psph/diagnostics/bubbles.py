@@ -43,7 +43,8 @@ gas of the bubbles is a small subset of a run; never the whole state), writes
 ``bubbles.csv`` (one row per sample), ``bubble_components.csv`` (one row per
 component and sample) and ``detachments.csv`` (one row per event), and plots
 ``bubbles.png``, a picture of the gas at each detachment
-(``bubble_detach_NNN.png``) and at the last sample (``bubble_last.png``;
+(``bubble_detach_NNN.png``, drawn at the sample that confirms the
+detachment, ``min_separation_time`` after it) and at the last sample (``bubble_last.png``;
 3D: a slice through the attached bubble, the side projection and the top
 view) when matplotlib is available.  At the end of a run
 :meth:`BubbleMonitor.finish` logs the summary (first detached volume and
@@ -581,6 +582,8 @@ class BubbleMonitor(TimedSampler):
         out["shed_pieces"] = self.tracker.shed
         out["reseparations"] = self.tracker.reseparated
         out["flickers"] = self.tracker.flickers
+        # a separation still inside the hold when the run ends: neither a detachment nor a flicker yet
+        out["pending_separations"] = [{"t": e.t, "volume": e.volume} for e, _ in self.tracker.pending]
         last = getattr(self, "_last", None)
         if last is not None:
             att = next((c for c in last[2] if c.attached), None)
@@ -638,6 +641,9 @@ class BubbleMonitor(TimedSampler):
         if s.get("flickers"):
             lines.append(f"{s['flickers']} time(s) the gas lost contact with the orifice and regained it within "
                          f"{self.tracker.hold * 1e3:.3g} ms (a flicker at the neck, not a pinch-off: not counted)")
+        for p in s.get("pending_separations", []):
+            lines.append(f"a piece of {p['volume'] * scale:.3g} {mm} separated at t = {p['t']:.4g} s, less than "
+                         f"{self.tracker.hold * 1e3:.3g} ms before the end: not yet counted (run longer to know)")
         if s.get("reseparations"):
             lines.append(f"{s['reseparations']} time(s) a detached bubble, rejoined to the orifice's gas by a "
                          f"thread, separated again (the same bubble: not counted again)")

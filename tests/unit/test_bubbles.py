@@ -12,8 +12,8 @@ import pytest
 from mpi4py import MPI
 
 from psph.config import ConfigError, validate
-from psph.diagnostics.bubbles import (DetachmentTracker, connected_components, equivalent_diameter, measure,
-                                      references)
+from psph.diagnostics.bubbles import (Detachment, DetachmentTracker, connected_components, equivalent_diameter,
+                                      measure, references)
 from psph.geometry import Box, lattice
 
 DX = 1.0e-4
@@ -290,6 +290,25 @@ def test_a_separation_shorter_than_the_hold_is_a_flicker_not_a_detachment():
     run(pend, [joined, split])
     again.load_state(json.loads(json.dumps(pend.state_dict())))
     assert len(again.pending) == 1 and again.pending[0][0].t == 0.002
+
+
+
+def test_the_summary_names_a_separation_still_inside_the_hold(tmp_path):
+    """A run that ends while a piece is apart for less than min_separation_time says so
+    in its summary instead of dropping it silently."""
+    from psph.parallel.comm import Comm
+    from psph.run import Runner
+
+    cfg = validate(blob_scene(tmp_path))
+    r = Runner(cfg, Comm(MPI.COMM_SELF), max_steps=1)
+    assert r.run() == 0
+    mon = r.bubbles
+    assert not any("not yet counted" in ln for ln in mon.summary_lines())
+    mon.tracker.hold = 1.0e-3
+    mon.tracker.pending = [(Detachment(index=-1, t=0.0123, t_prev=0.0122, volume=7.0e-8, area=0.0, d_eq=0.0,
+                                       centroid=np.zeros(2), n=10, period=float("nan")), np.arange(10))]
+    lines = mon.summary_lines()
+    assert any("separated at t = 0.0123 s" in ln and "not yet counted" in ln for ln in lines)
 
 
 def test_a_detached_piece_under_the_volume_bound_is_shed():
