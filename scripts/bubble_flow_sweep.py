@@ -6,8 +6,10 @@ with flow rate over at least three flow rates").
 
 `run` starts the runs of RUNS below (with the --set overrides: session 9 ran
 `--set interface.form=potential --set eos.background_pressure=50`), one
-single-rank process each, --jobs at a time (a folder that already holds bubble_summary.json is skipped; one cut
-short is continued with --restart latest).  The Q = 100 cm^3/min member is the
+single-rank process each, --jobs at a time, longest first (a folder whose detachments.csv holds a detachment is skipped; one cut short is continued with --restart latest;
+--only NAME... picks members).  A run is stopped with SIGTERM (checkpoint
+and summary written, exit 75) once its first detachment of at least MIN_VOLUME is confirmed in
+detachments.csv (the monitor writes it after min_separation_time): the end times are upper bounds.  The Q = 100 cm^3/min member is the
 default scene itself; point --root's `q100` at runs/bubble (a symlink) to reuse
 the main command's run instead of running it again.  `report` prints a
 markdown table per flow rate: the first detachment (time, volume, d_eq), its
@@ -24,33 +26,63 @@ import argparse
 import concurrent.futures as cf
 import csv
 import json
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# name, Q [m^3/s], end time [s] (long enough for the first detachment)
+# name, Q [m^3/s], end time [s]: an upper bound; `run` stops a run (SIGTERM: checkpoint and
+# summary written) once its first detachment of at least MIN_VOLUME is in detachments.csv.
+# The stress scene detaches ~91 mm^3 at 100 cm^3/min (56.6 ms): the bounds allow for
+# a volume up to ~1.5x that at 50 and 200 cm^3/min.
+# Single-rank cost (2 runs on the 2 cores): ~5e4 particle-steps/s each, dt ~3.5 us (the gas's
+# spurious speeds), so ~75 min to 58 ms at 200 cm^3/min and ~2 h to ~115 ms at 50.
 RUNS = [
-    ("q050", 8.333e-7, 0.056),
-    ("q100", 1.667e-6, 0.062),
-    ("q200", 3.333e-6, 0.040),
+    ("q050", 8.333e-7, 0.150),
+    ("q100", 1.667e-6, 0.070),
+    ("q150", 2.500e-6, 0.070),
+    ("q200", 3.333e-6, 0.070),
 ]
+ORDER = ("q050", "q150", "q200", "q100")  # longest first: two at a time finish together
 G, SIGMA, DRHO, D_O = 9.81, 0.072, 999.0, 0.002
 MIN_VOLUME = 5.0e-9  # configs/bubble.yaml diagnostics.bubbles.min_detached_volume
 
 
 def run_one(root: Path, sets: list, name: str, q: float, end: float) -> str:
     out = root / name
-    if (out / "bubble_summary.json").exists():
-        return f"{name}: done before, skipped"
+    if first_detachment(out / "detachments.csv") is not None:
+        return f"{name}: detached before, skipped"
     cmd = [sys.executable, "-m", "psph", str(ROOT / "configs/bubble.yaml"), "--set", f"params.Q={q}",
            "--set", f"time.end={end}", "--set", f"output.dir={out}"] + [a for kv in sets for a in ("--set", kv)]
     if (out / "checkpoints").exists():
         cmd += ["--restart", "latest"]
-    with open(root / f"{name}.log", "w") as log:
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
-    return f"{name}: exit {rc}"
+    with open(root / f"{name}.log", "a") as log:
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
+        stopped = False
+        while proc.poll() is None:
+            time.sleep(20)
+            if not stopped and first_detachment(out / "detachments.csv") is not None:
+                proc.send_signal(signal.SIGTERM)  # the run checkpoints, writes its summary, exits
+                stopped = True
+        rc = proc.wait()
+    return f"{name}: exit {rc}" + (" (stopped after its first detachment)" if stopped else "")
+
+
+def first_detachment(path: Path):
+    """The first row of detachments.csv with at least MIN_VOLUME, or None."""
+    if not path.exists():
+        return None
+    with open(path) as f:
+        for e in csv.DictReader(f):
+            try:
+                if float(e["volume"]) >= MIN_VOLUME:
+                    return e
+            except (KeyError, ValueError):  # a row being written
+                return None
+    return None
 
 
 def report(root: Path, json_path: str | None, png_path: str | None) -> None:
@@ -118,6 +150,7 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                     help="config override for every run (repeatable)")
+    ap.add_argument("--only", nargs="+", metavar="NAME", help="run only these members of RUNS (e.g. q150 q200)")
     ap.add_argument("--json")
     ap.add_argument("--png")
     a = ap.parse_args()
@@ -125,7 +158,8 @@ def main() -> None:
     root.mkdir(parents=True, exist_ok=True)
     if a.what == "run":
         with cf.ThreadPoolExecutor(a.jobs) as ex:
-            for msg in ex.map(lambda r: run_one(root, a.sets, *r), RUNS):
+            runs = sorted((r for r in RUNS if not a.only or r[0] in a.only), key=lambda r: ORDER.index(r[0]))
+            for msg in ex.map(lambda r: run_one(root, a.sets, *r), runs):
                 print(msg)
     else:
         report(root, a.json, a.png)
