@@ -143,3 +143,33 @@ def test_incompatible_checkpoint_rejected(tmp_path):
     r = psph(0, "--out", str(tmp_path), "--max-steps", "6", "--restart", "latest",
              "--set", "phases.liquid.mu=2.0", check=False)
     assert r.returncode == 2 and "different physical setup" in r.stderr
+
+
+BUBBLE = str(ROOT / "tests" / "data" / "bubble_restart2d.yaml")
+
+
+def test_bubble_scene_restart_is_bitwise_with_colour_inflow_and_rebalancing(tmp_path):
+    """The bubble scenes' machinery across a restart on 2 ranks: DI-SPH with a contact
+    angle (C and the wall colour), inflow layers created before and after the cut, an
+    outlet zone and a rebalance every 10 steps: bit for bit, C included."""
+    def run(out, steps, *extra):
+        cmd = ["mpirun", "-n", "2", sys.executable, "-m", "psph", BUBBLE, "--out", str(out),
+               "--max-steps", str(steps), *extra]
+        r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+        assert r.returncode == 0, r.stderr[-4000:]
+        return r
+
+    n = 120
+    run(tmp_path / "ref", 2 * n)
+    run(tmp_path / "cut", n)
+    first, _ = final_state(tmp_path / "cut")
+    r = run(tmp_path / "cut", 2 * n, "--restart", "latest")
+    assert "restarted from" in r.stderr and "rebalanced at step" in r.stderr
+    ref, ref_attrs = final_state(tmp_path / "ref")
+    got, attrs = final_state(tmp_path / "cut")
+    assert attrs["step"] == ref_attrs["step"] == 2 * n and attrs["time"] == ref_attrs["time"]
+    assert got["gid"].max() > first["gid"].max()  # inflow layers were created after the restart
+    assert not np.isin(first["gid"], got["gid"]).all()  # and the outlet removed particles
+    assert_bitwise(ref, got)
+    for k in ("C", "phase", "zone"):
+        assert np.array_equal(ref[k], got[k]), f"{k} differs"
