@@ -42,7 +42,7 @@ import math
 import numpy as np
 
 from .cases import Case, _flag
-from .two_phase import PB_FACTOR, _common, _drop_state, _gather, _interface, _measure, _observe, _square_build
+from .two_phase import OBS, PB_FACTOR, _common, _drop_state, _gather, _interface, _measure, _observe, _square_build
 
 
 def _kinetic(sim):
@@ -67,8 +67,8 @@ def _observe_hard(sim, history, opts):
 
 def _hard_common(sim, history):
     t, ca, out, series = _common(sim, history)
-    ke = np.array([h[7] for h in history])
-    masses = np.array([h[8] for h in history])
+    ke = np.array([h[OBS + 0] for h in history])
+    masses = np.array([h[OBS + 1] for h in history])
     series["kinetic_energy"] = ke.tolist()
     late = t >= 0.75 * t[-1]
     out.update({
@@ -169,7 +169,7 @@ def _viscous_measure(sim, history, opts):
     series = out.pop("series")
     _, _, hard, _ = _hard_common(sim, history)
     out.update(hard)
-    series["kinetic_energy"] = [h[7] for h in history]
+    series["kinetic_energy"] = [h[OBS + 0] for h in history]
     out["series"] = series
     return out
 
@@ -322,14 +322,14 @@ def _breakup_samples(ncomp, r_neck) -> np.ndarray:
 
 def _filament_measure(sim, history, opts):
     t, ca, out, series = _hard_common(sim, history)
-    r_neck = np.array([h[9] for h in history])
-    ncomp = np.array([h[10] for h in history])
+    r_neck = np.array([h[OBS + 2] for h in history])
+    ncomp = np.array([h[OBS + 3] for h in history])
     broke = _breakup_samples(ncomp, r_neck)
     tc = math.sqrt(1.0 * FIL_R0 ** 3 / sim.model.sigma)
     series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist()})
     if sim.model.interface == "diffuse":  # the phase labels' thread, beside the C > 0 one
-        series.update({"neck_radius_labels": [h[11] for h in history], "components_labels": [h[12] for h in history]})
-        out["neck_radius_labels_min_over_R0"] = float(min(h[11] for h in history) / FIL_R0)
+        series.update({"neck_radius_labels": [h[OBS + 4] for h in history], "components_labels": [h[OBS + 5] for h in history]})
+        out["neck_radius_labels_min_over_R0"] = float(min(h[OBS + 4] for h in history) / FIL_R0)
     out.update({
         "broken": bool(broke.size > 0),
         "breakup_time": float(t[broke[0]]) if broke.size else float("nan"),

@@ -228,9 +228,14 @@ def _colour_sum(sim):
     return sim.comm.sum(float(P.real("C")[fl].sum()))
 
 
+OBS = 8  # length of the tuple _observe appends (the hard cases add theirs after it)
+
+
 def _observe(sim, history, opts):
-    """(t, Ca_s, |total momentum| / (M max|u|), |momentum|, pressure jump, I_xx - I_yy, sum C)
-    every observe_every steps."""
+    """(t, Ca_s, |total momentum| / (M max|u|), |momentum|, pressure jump, I_xx - I_yy, sum C,
+    R_model) every observe_every steps; R_model is the drop's equivalent radius on the model's
+    own interface (csf: the phase, as R_e; diffuse: the volume where C > 0, which the
+    Cahn-Hilliard transport moves relative to the labelled particles)."""
     x, v, p, m, drop = _drop_state(sim)
     if drop.sum() > (~drop).sum():  # (a bubble of the other phase: measure about it)
         drop = ~drop
@@ -253,7 +258,25 @@ def _observe(sim, history, opts):
     xd = x - xc
     ixy = float((wgt * (xd[:, 0] ** 2 - xd[:, 1] ** 2)).sum() / wgt.sum())
     csum = _colour_sum(sim) if sim.model.interface == "diffuse" else 0.0
-    history.append((sim.t, mu * umax / sim.model.sigma, mom_rel, float(mom), jump, ixy, csum))
+    history.append((sim.t, mu * umax / sim.model.sigma, mom_rel, float(mom), jump, ixy, csum,
+                    _model_radius(sim, drop)))
+
+
+def _model_radius(sim, drop):
+    """Equivalent radius of the drop on the model's own interface: from the number of
+    labelled drop particles (csf) or from the volume of the fluid with C > 0 on the drop's
+    side of the interface (diffuse; C > 0 is interface.liquid: for a bubble of the other
+    phase the complement)."""
+    dim = sim.model.dim
+    if sim.model.interface != "diffuse":
+        return _equivalent_radius(int(drop.sum()), sim.model.dx, dim)
+    P = sim.P
+    fl = P.real("kind") == 0
+    C, vol, ph = P.real("C")[fl], P.real("vol")[fl], P.real("phase")[fl]
+    liquid_drop = sim.comm.sum(int((ph == sim.model.liquid).sum())) == int(drop.sum())
+    inside = C > 0.0 if liquid_drop else C <= 0.0
+    v = sim.comm.sum(float(vol[inside].sum()))
+    return math.sqrt(v / math.pi) if dim == 2 else (3.0 * v / (4.0 * math.pi)) ** (1.0 / 3.0)
 
 
 def _equivalent_radius(n_drop, dx, dim):
@@ -329,6 +352,12 @@ def _measure(sim, history, opts, R_nominal):
     late = t >= 0.5 * t[-1]
     jumps = np.array([h[4] for h in history])
     jump_mean = float(jumps[late].mean())  # the acoustic ringing of WCSPH averaged out
+    # Against the Laplace law of the model's own drop: diffuse, the C > 0 volume (the
+    # Cahn-Hilliard transport lets the drop give colour to the ambient until the bulk
+    # values carry the Gibbs-Thomson shift, so R_C < R_e); csf, the same as laplace_error.
+    r_model = np.array([h[7] for h in history])
+    own = float((jumps[late] * r_model[late]).mean() / ((dim - 1) * sigma)) - 1.0
+    series["R_model"] = r_model.tolist()
     # The interface of the model itself: the phase for csf, the sign of C for diffuse
     # (the Cahn-Hilliard transport may move C relative to the particles' phases).
     r_if = _interface_radii(x, _model_interior(sim, drop), sim.model.dx)
@@ -347,6 +376,8 @@ def _measure(sim, history, opts, R_nominal):
         "laplace_error_final": abs(jump - ref) / ref,
         "pressure_jump_reference": ref,
         "laplace_error_nominal_R": abs(jump_mean - ref_nominal) / ref_nominal,
+        "laplace_error_own_radius": abs(own),
+        "R_model": float(r_model[late].mean()),
         "pressure_jump_late_std": float(np.std(jumps[late]) / ref),
         "R_equivalent": Re,
         "radius_error": float(np.sqrt(((r_if - Re) ** 2).mean()) / Re),

@@ -212,6 +212,12 @@ def test_static_drop_laplace_jump_diffuse(drop):
     assert m["pressure_jump"] > 0
     assert m["spurious_ca"] < 1e-2, m
     assert m["radius_error"] < 0.06, m
+    # Against the model's own drop (C > 0): the Cahn-Hilliard drop gives colour to the
+    # ambient until both bulk values carry the Gibbs-Thomson shift sigma / (4 beta R)
+    # (0.044 here), so it is smaller than the labelled one (measured R_model 0.2449
+    # against R_e 0.2543 and laplace_error_own_radius 0.0006 at N = 16, t = 0.5)
+    assert m["R_model"] < m["R_equivalent"] - 0.005, m
+    assert m["laplace_error_own_radius"] < 0.05, m
 
 
 def test_static_drop_diffuse_conserves(drop):
