@@ -102,7 +102,8 @@
 #   --set interface.form=potential --set eos.background_pressure=50
 #                                        the contact line held at the rim, no pinch-off by 62 ms (session 9)
 #   --set time.end=0.12                  on towards the second detachment (about twice the wall time)
-#   --set params.Q=3.333e-6              another flow rate
+#   --set params.Q=3.333e-6              another flow rate (200 cm^3/min: detaches 181 mm^3 at 54.75 ms, 150: 125 mm^3
+#                                        at 53.75 ms; the 9 mm cell confines these bubbles: docs/validation.md)
 #
 # References (VALIDATION.md): Davidson & Schueler V = 1.378 Q^1.2 g^-0.6 =
 # 40.8 mm^3 (d_eq 4.27 mm, V/Q = 24.5 ms); Tate V = pi d_o sigma / (rho g) =

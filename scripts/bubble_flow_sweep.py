@@ -2,7 +2,7 @@
 with flow rate over at least three flow rates").
 
     scripts/in-env python scripts/bubble_flow_sweep.py run [--jobs 2] [--root runs/bubble_sweep] [--set KEY=VALUE ...]
-    scripts/in-env python scripts/bubble_flow_sweep.py report [--root ...] [--json F] [--png F]
+    scripts/in-env python scripts/bubble_flow_sweep.py report [--root ...] [--json F] [--png F] [--from-json F]
 
 `run` starts the runs of RUNS below (with the --set overrides: session 9 ran
 `--set interface.form=potential --set eos.background_pressure=50`), one
@@ -85,9 +85,9 @@ def first_detachment(path: Path):
     return None
 
 
-def report(root: Path, json_path: str | None, png_path: str | None) -> None:
-    rows = []
-    for name, q, _ in RUNS:
+def report(root: Path, json_path: str | None, png_path: str | None, from_json: str | None = None) -> None:
+    rows = json.loads(Path(from_json).read_text()) if from_json else []
+    for name, q, _ in ([] if from_json else RUNS):
         f = root / name / "bubble_summary.json"
         if not f.exists():
             print(f"{name}: no bubble_summary.json (not run or not finished)")
@@ -153,6 +153,8 @@ def main() -> None:
     ap.add_argument("--only", nargs="+", metavar="NAME", help="run only these members of RUNS (e.g. q150 q200)")
     ap.add_argument("--json")
     ap.add_argument("--png")
+    ap.add_argument("--from-json", help="report: tabulate and plot the rows of an earlier --json "
+                    "(e.g. one completed by hand with a member run elsewhere) instead of --root's runs")
     a = ap.parse_args()
     root = Path(a.root)
     root.mkdir(parents=True, exist_ok=True)
@@ -162,7 +164,7 @@ def main() -> None:
             for msg in ex.map(lambda r: run_one(root, a.sets, *r), runs):
                 print(msg)
     else:
-        report(root, a.json, a.png)
+        report(root, a.json, a.png, a.from_json)
 
 
 if __name__ == "__main__":
