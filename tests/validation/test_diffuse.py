@@ -220,6 +220,25 @@ def test_static_drop_laplace_jump_diffuse(drop):
     assert m["laplace_error_own_radius"] < 0.05, m
 
 
+def test_static_drop_laplace_law_with_a_two_spacing_profile():
+    """The Laplace law of the DI drop on its own radius with eps = 2 dx and p_b = 0.5 sigma/h
+    (docs/validation.md, "Session 12"): the kernel-smoothed gradient of a profile ~h wide
+    carries less than sigma, and the background pressure's share of the interface's
+    stress grows with p_b; both fall with this choice.  Measured to t = 1 (late-half mean of
+    dp R_model / sigma - 1): 0.6 % at N = 20, 0.4 % at 30, 0.2 % at 40 (the target: 2 % at 40)."""
+    from mpi4py import MPI
+
+    r = run_case("static_drop", 20, Comm(MPI.COMM_SELF),
+                 {"model": "diffuse", "width": 2.0, "pb_factor": 0.5})
+    m = r["metrics"]
+    assert abs(m["interface_width"] - 2.0 * 0.5 / 20) < 1e-12, m
+    assert m["laplace_error_own_radius"] < 0.02, m
+    # the drop (C > 0) has given colour to the ambient (Gibbs-Thomson shift, larger at eps = 2 dx)
+    assert m["R_model"] < m["R_equivalent"], m
+    assert m["spurious_ca"] < 5e-3, m
+    assert m["colour_sum_drift"] < 1e-10, m
+
+
 def test_static_drop_diffuse_conserves(drop):
     m = drop["metrics"]
     # Korteweg stress pair form: antisymmetric -> total momentum at round-off
