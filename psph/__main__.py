@@ -178,7 +178,13 @@ def cmd_validate(argv) -> int:
         return 2
     results = []
     for N in res:
-        r = run_case(args.case, N, comm, opts)
+        try:
+            r = run_case(args.case, N, comm, opts)
+        except ValueError as e:
+            if not str(e).startswith(f"validate {args.case}: option"):
+                raise
+            print(f"psph {e}", file=sys.stderr)  # (before any step: every rank refuses alike)
+            return 2
         results.append(r)
         if comm.rank == 0:
             mt = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in r["metrics"].items())

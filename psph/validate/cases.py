@@ -31,6 +31,49 @@ def couette_series(y, t, L, nu, V0, nterms=400):
     return u
 
 
+# --------------------------------------------------------------------------- options
+class Options(dict):
+    """A case's --opt values that remember which keys the case's build read (with get, [] or
+    `in`, present or not).  run_case refuses a key the build never read: a misspelt option,
+    or one that this case does not have (`--opt nu=0.2` on static_drop, whose viscosity is
+    fixed, was silently ignored before), would otherwise give a run that looks like the
+    intended one."""
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.read = set()
+
+    def get(self, key, default=None):
+        self.read.add(key)
+        return super().get(key, default)
+
+    def __getitem__(self, key):
+        self.read.add(key)
+        return super().__getitem__(key)
+
+    def __contains__(self, key):
+        self.read.add(key)
+        return super().__contains__(key)
+
+    def setdefault(self, key, default=None):
+        self.read.add(key)
+        return super().setdefault(key, default)
+
+
+def with_defaults(opts, **defaults):
+    """opts over defaults, as {**defaults, **opts}, keeping the record of what is read when
+    opts is an Options (a plain dict copy would stop recording)."""
+    if isinstance(opts, Options):
+        out = Options({**defaults, **dict(opts)})
+        out.read = opts.read
+        return out
+    return {**defaults, **opts}
+
+
+def unused_options(opts: Options) -> list:
+    return sorted(k for k in dict.keys(opts) if k not in opts.read)
+
+
 # --------------------------------------------------------------------------- cases
 @dataclass
 class Case:
@@ -238,8 +281,14 @@ CASES.update(_HARD)
 def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:
     """Run one case at resolution N; returns the JSON-ready result object."""
     case = CASES[name]
-    opts = dict(opts or {})
+    opts = Options(opts or {})
     raw = case.build(N, opts)
+    unused = unused_options(opts)
+    if unused:
+        raise ValueError(f"validate {name}: option(s) {', '.join(unused)} not used by this case"
+                         f"{' with model ' + str(dict.get(opts, 'model')) if 'model' in dict.keys(opts) else ''}"
+                         f" (it reads: {', '.join(sorted(opts.read))})")
+    opts = dict(opts)
     cfg = validate(raw, source=f"<validate {name}>")
     sim = Simulation(cfg, comm)
     t_end = cfg["time"]["end"]

@@ -41,7 +41,7 @@ import math
 
 import numpy as np
 
-from .cases import Case, _flag
+from .cases import Case, _flag, with_defaults
 from .two_phase import OBS, PB_FACTOR, _common, _drop_state, _gather, _interface, _measure, _observe, _square_build
 
 
@@ -95,7 +95,7 @@ def _bubble_build(N, opts):
     u_cap = math.sqrt(sigma / (rho_w * R))
     c = [side / 2] * dim
     shape = {"circle": {"center": c, "radius": R}} if dim == 2 else {"sphere": {"center": c, "radius": R}}
-    opts = dict(opts)
+    opts = with_defaults(opts)
     if opts.get("model") == "diffuse":
         opts.setdefault("form", "potential")
     # The potential form leaves no pressure dip in the interface: a small background

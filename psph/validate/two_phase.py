@@ -35,7 +35,7 @@ stress | potential), kernel, h_factor, end, background_pressure (default
 pb_factor sigma / h, pb_factor = 1), sound_speed, init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default h / dx), mobility, laplacian (brookshaw | second_derivative),
-relax_time; shifting (the particle-shifting coefficient, 0: off), shift_tangential
+relax_time; nu (static drops: the kinematic viscosity of both fluids, default 0.05); shifting (the particle-shifting coefficient, 0: off), shift_tangential
 (0: shift across the interface too; default: tangential next to it), shift_velocity
 (U of the shift; default the maximum fluid speed); viscous_form (morris | full,
 viscosity.form); tvf (1: the
@@ -48,7 +48,7 @@ import math
 
 import numpy as np
 
-from .cases import Case, _flag
+from .cases import Case, _flag, with_defaults
 
 # Background pressure (eos.background_pressure) of all cases, p_b = PB_FACTOR sigma / h:
 # the traceless capillary stress lowers p by about sigma |n| / 2, |n| ~ 1 / h, inside
@@ -109,14 +109,14 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, si
 def _static_build(N, opts):
     R = 0.25
     return _drop_config("static_drop", N, opts, {"circle": {"center": [0.5, 0.5], "radius": R}},
-                        2.0 * R / N, 0.05, 1.5, 1.0, 1.0 / R)
+                        2.0 * R / N, float(opts.get("nu", 0.05)), 1.5, 1.0, 1.0 / R)
 
 
 def _static3d_build(N, opts):
     R, side = 0.25, 0.75
     c = 0.5 * side
     return _drop_config("static_drop_3d", N, opts, {"sphere": {"center": [c, c, c], "radius": R}},
-                        2.0 * R / N, 0.05, 1.5, 0.5, 2.0 / R, dim=3, side=side)
+                        2.0 * R / N, float(opts.get("nu", 0.05)), 1.5, 0.5, 2.0 / R, dim=3, side=side)
 
 
 def _square_build(N, opts):
@@ -156,7 +156,7 @@ OSC_NU, OSC_AMP, OSC_PB, OSC_PB_N = 0.01, 0.1, PB_FACTOR, 20
 def _osc_build(N, opts):
     """2D drop started with the n = 2 potential flow (default), or Morris's (2000)
     velocity field (start=morris: the same field inside and outside)."""
-    opts = {"pb_factor": OSC_PB * min(1.0, OSC_PB_N / N), **opts}
+    opts = with_defaults(opts, pb_factor=OSC_PB * min(1.0, OSC_PB_N / N))
     nu = float(opts.get("nu", OSC_NU))
     if opts.get("start", "potential") == "morris":
         V0, r0 = float(opts.get("V0", 10.0)), 0.05
@@ -187,7 +187,7 @@ def _osc3d_build(N, opts):
     with B = -(2/3) A R^5 (continuous normal velocity at r = R).  A sets an initial
     deformation rate 2 A R ~ amp omega R (amp = 0.05 by default)."""
     R = OSC_R
-    opts = {"pb_factor": OSC_PB * min(1.0, OSC_PB_N / N), **opts}
+    opts = with_defaults(opts, pb_factor=OSC_PB * min(1.0, OSC_PB_N / N))
     omega = 2 * math.pi / _osc_period_3d()
     A = 0.5 * float(opts.get("amplitude", 0.05)) * omega
     B = -2.0 / 3.0 * A * R ** 5

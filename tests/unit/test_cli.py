@@ -41,3 +41,19 @@ def test_check_writes_nothing(tmp_path):
     before = set(Path.cwd().iterdir())
     assert main(["check", str(ROOT / "configs" / "poiseuille.yaml"), "--quiet"]) == 0
     assert set(Path.cwd().iterdir()) == before
+
+
+def test_validate_refuses_an_option_the_case_does_not_read(capsys):
+    # `amplitude` is the oscillating drop's, `width` the diffuse model's: either was silently
+    # ignored (as `nu` on the static drop was before it had one), giving a run that looked
+    # like the intended one
+    assert main(["validate", "static_drop", "--model", "diffuse", "--resolution", "6",
+                 "--opt", "amplitude=0.2", "--opt", "end=0.001"]) == 2
+    err = capsys.readouterr().err
+    assert "option(s) amplitude not used by this case" in err and "width" in err  # names what it reads
+    assert main(["validate", "static_drop", "--model", "csf", "--resolution", "6",
+                 "--opt", "width=2", "--opt", "end=0.001"]) == 2
+    assert "option(s) width not used" in capsys.readouterr().err
+    # an option the case reads only through its defaults copy (oscillating_drop's nu) is accepted
+    assert main(["validate", "oscillating_drop", "--model", "diffuse", "--resolution", "6",
+                 "--opt", "nu=0.05", "--opt", "end=0.001"]) == 0
