@@ -225,7 +225,9 @@ def test_static_drop_laplace_law_with_a_two_spacing_profile():
     (docs/validation.md, "Session 12"): the kernel-smoothed gradient of a profile ~h wide
     carries less than sigma, and the background pressure's share of the interface's
     stress grows with p_b; both fall with this choice.  Measured to t = 1 (late-half mean of
-    dp R_model / sigma - 1): 0.6 % at N = 20, 0.4 % at 30, 0.2 % at 40 (the target: 2 % at 40)."""
+    dp R_model / sigma - 1): 0.6 % at N = 20, 0.4 % at 30, 0.2 % at 40 (the target: 2 % at 40).
+    This is the case's t = 1, not a steady state: at N = 40 the jump drifts on and settles 5 %
+    low by t = 3 at the case's nu = 0.05 (within 0.1 % at nu = 0.2)."""
     from mpi4py import MPI
 
     r = run_case("static_drop", 20, Comm(MPI.COMM_SELF),
