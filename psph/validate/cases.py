@@ -35,8 +35,8 @@ def couette_series(y, t, L, nu, V0, nterms=400):
 class Options(dict):
     """A case's --opt values that remember which keys the case's build read (with get, [] or
     `in`, present or not).  run_case refuses a key the build never read: a misspelt option,
-    or one that this case does not have (`--opt nu=0.2` on static_drop, whose viscosity is
-    fixed, was silently ignored before), would otherwise give a run that looks like the
+    or one that this case does not have (`--opt nu=0.2` on static_drop, before that case
+    took a viscosity, was silently ignored), would otherwise give a run that looks like the
     intended one."""
 
     def __init__(self, *args, **kw):
