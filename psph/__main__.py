@@ -158,6 +158,7 @@ def cmd_validate(argv) -> int:
     import yaml
 
     from .parallel.comm import world
+    from .config import ConfigError
     from .validate.cases import CASES, convergence_orders, run_case
 
     comm = world()
@@ -180,6 +181,9 @@ def cmd_validate(argv) -> int:
     for N in res:
         try:
             r = run_case(args.case, N, comm, opts)
+        except ConfigError as e:  # an option value the config refuses (a negative nu, ...)
+            print(f"psph validate {args.case}: error: {e}", file=sys.stderr)
+            return 2
         except ValueError as e:
             if not str(e).startswith(f"validate {args.case}: option"):
                 raise

@@ -156,6 +156,8 @@ def main() -> None:
     ap.add_argument("--from-json", help="report: tabulate and plot the rows of an earlier --json "
                     "(e.g. one completed by hand with a member run elsewhere) instead of --root's runs")
     a = ap.parse_args()
+    if a.from_json and not Path(a.from_json).is_file():
+        ap.error(f"--from-json: no such file: {a.from_json}")
     root = Path(a.root)
     root.mkdir(parents=True, exist_ok=True)
     if a.what == "run":

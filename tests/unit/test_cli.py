@@ -54,6 +54,9 @@ def test_validate_refuses_an_option_the_case_does_not_read(capsys):
     assert main(["validate", "static_drop", "--model", "csf", "--resolution", "6",
                  "--opt", "width=2", "--opt", "end=0.001"]) == 2
     assert "option(s) width not used" in capsys.readouterr().err
+    # a value the config refuses is a clear error, not a traceback
+    assert main(["validate", "static_drop", "--resolution", "6", "--opt", "nu=-1", "--opt", "end=0.001"]) == 2
+    assert "must be >= 0" in capsys.readouterr().err
     # an option the case reads only through its defaults copy (oscillating_drop's nu) is accepted
     assert main(["validate", "oscillating_drop", "--model", "diffuse", "--resolution", "6",
                  "--opt", "nu=0.05", "--opt", "end=0.001"]) == 0
