@@ -250,6 +250,9 @@ class DetachmentTracker:
         # 3D scene's first bubble did that three times within 2 ms, session 9).
         self.released: list[np.ndarray] = []
         self.reseparated = 0
+        # (t, volume) of each re-separation: the volume that finally leaves, with the
+        # gas it took along from the orifice while it was joined again
+        self.reseparation_log: list[tuple[float, float]] = []
         # A detachment is confirmed once the piece has stayed apart from the
         # orifice's gas for `hold` seconds; one that rejoins it sooner was a
         # flicker of the contact at the orifice (the neck's gas lost contact for
@@ -293,6 +296,7 @@ class DetachmentTracker:
                 if any(int(np.isin(c.gids, r, assume_unique=True).sum()) > 0.5 * c.gids.size
                        for r in self.released):
                     self.reseparated += 1
+                    self.reseparation_log.append((float(t), float(c.volume)))
                     continue
                 if any(int(np.isin(c.gids, g, assume_unique=True).sum()) > 0.5 * c.gids.size
                        for _, g in self.pending):
@@ -329,6 +333,7 @@ class DetachmentTracker:
                 "growth_feet": list(self.growth_feet), "flickers": self.flickers,
                 "pending": [{"event": _event_dict(e), "gids": g.tolist()} for e, g in self.pending],
                 "released": [r.tolist() for r in self.released], "reseparated": self.reseparated,
+                "reseparation_log": [list(r) for r in self.reseparation_log],
                 "events": [_event_dict(e) for e in self.events]}
 
     def load_state(self, d: dict) -> None:
@@ -340,6 +345,7 @@ class DetachmentTracker:
         self.growth_feet = [float(v) for v in d.get("growth_feet", [])]
         self.released = [np.asarray(r, dtype=np.int64) for r in d.get("released", [])]
         self.reseparated = int(d.get("reseparated", 0))
+        self.reseparation_log = [(float(t), float(v)) for t, v in d.get("reseparation_log", [])]
         self.events = [_event(e) for e in d["events"]]
         self.flickers = int(d.get("flickers", 0))
         self.pending = [(_event(p["event"]), np.asarray(p["gids"], dtype=np.int64)) for p in d.get("pending", [])]
@@ -581,6 +587,7 @@ class BubbleMonitor(TimedSampler):
         out["frequency"] = self.tracker.frequency()
         out["shed_pieces"] = self.tracker.shed
         out["reseparations"] = self.tracker.reseparated
+        out["reseparation_events"] = [{"t": t, "volume": v} for t, v in self.tracker.reseparation_log]
         out["flickers"] = self.tracker.flickers
         # a separation still inside the hold when the run ends: neither a detachment nor a flicker yet
         out["pending_separations"] = [{"t": e.t, "volume": e.volume} for e, _ in self.tracker.pending]
@@ -646,7 +653,9 @@ class BubbleMonitor(TimedSampler):
                          f"{self.tracker.hold * 1e3:.3g} ms before the end: not yet counted (run longer to know)")
         if s.get("reseparations"):
             lines.append(f"{s['reseparations']} time(s) a detached bubble, rejoined to the orifice's gas by a "
-                         f"thread, separated again (the same bubble: not counted again)")
+                         f"thread, separated again (the same bubble: not counted again)"
+                         + "".join(f"; at t = {r['t']:.4g} s with {r['volume'] * scale:.3g} {mm}"
+                                   for r in s.get("reseparation_events", [])))
         if Q:
             lines.append(f"flow rate {Q:.4g} {'m^2/s' if self.dim == 2 else 'm^3/s'} (lattice buffer)"
                          + (f", orifice {s['orifice_diameter'] * 1e3:.3g} mm" if s.get("orifice_diameter") else ""))

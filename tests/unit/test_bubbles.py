@@ -245,6 +245,11 @@ def test_a_bubble_rejoined_by_a_thread_and_separating_again_is_not_a_new_bubble(
     assert joined == [] and len(tracker.events) == 1
     assert sample(0.004, [(top + [0.0, 5e-4], top_id), (base, base_id)]) == []  # separates again
     assert len(tracker.events) == 1 and tracker.reseparated == 1
+    # the volume that leaves the second time is recorded (what finally rises away)
+    (t_again, v_again), = tracker.reseparation_log
+    _, comps_again = components(np.concatenate([top + [0.0, 5e-4], base]), gid=np.concatenate([top_id, base_id]),
+                                orifice=orifice)
+    assert t_again == 0.004 and v_again == pytest.approx(max(c.volume for c in comps_again if not c.attached))
     # a new bubble of fresh gas grows and leaves: the second event
     fresh = disc((0.010, 0.0016), 1.5e-3)
     fresh = fresh[fresh[:, 1] >= 0.0]
@@ -260,6 +265,7 @@ def test_a_bubble_rejoined_by_a_thread_and_separating_again_is_not_a_new_bubble(
     again = DetachmentTracker()
     again.load_state(json.loads(json.dumps(tracker.state_dict())))
     assert again.reseparated == 1 and [len(r) for r in again.released] == [len(r) for r in tracker.released]
+    assert again.reseparation_log == tracker.reseparation_log
 
 
 def test_a_separation_shorter_than_the_hold_is_a_flicker_not_a_detachment():
