@@ -26,9 +26,14 @@
 # detached volume is set by the foot, not the orifice (session 9 rerun,
 # the same detachment: the foot's median while the bubble grew 1.92 mm,
 # Tate with it 88.7 mm^3).  The second bubble
-# grows from the remainder; a frequency needs two detachments (~0.11 s, not
-# in the default end time).  bubble_summary.txt next to this file is the
-# summary the default run printed.
+# grows from the remainder; a frequency needs two detachments, not in the
+# default end time: session 13 ran on to 0.14 s (1 rank, 6,258 s): pinch-offs
+# at 57.75 and 117.5 ms, 16.7 Hz (Davidson-Schueler's Q/V 40.9 Hz, Tate's
+# 36.1: outside the band, as the volumes twice theirs imply), and each
+# pinched-off bubble, rising at only ~0.1 m/s, is caught by the next gas
+# within 4 ms and separates again 10-14 ms later with 108-116 mm^3
+# (docs/validation.md, "Session 13").  bubble_summary.txt next to this file
+# is the summary the default run printed.
 #
 # Session 9 (docs/validation.md "Bubble at an orifice", "Session 9"):
 # --set interface.form=potential (-C grad phi, paper Eq. 18) HOLDS THE
@@ -101,7 +106,7 @@
 #   --set interface.model=csf            the CSF model (neutral walls): no detachment by 62 ms (a dome on a 2.5 mm foot)
 #   --set interface.form=potential --set eos.background_pressure=50
 #                                        the contact line held at the rim, no pinch-off by 62 ms (session 9)
-#   --set time.end=0.12                  on towards the second detachment (about twice the wall time)
+#   --set time.end=0.125                 on to the second pinch-off (117.5 ms, 16.7 Hz; about twice the wall time)
 #   --set params.Q=3.333e-6              another flow rate (200 cm^3/min: detaches 181 mm^3 at 54.75 ms, 150: 125 mm^3
 #                                        at 53.75 ms; the 9 mm cell confines these bubbles: docs/validation.md)
 #
