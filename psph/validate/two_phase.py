@@ -182,6 +182,9 @@ def _osc_build(N, opts):
                         drop_velocity=inside, ambient_velocity=outside)
 
 
+OSC3D_AMP = 0.05  # (the 3D start's deformation-rate amplitude; 2D: OSC_AMP)
+
+
 def _osc3d_build(N, opts):
     """n = 2 potential flow: inside Phi = A (x^2 - y^2), outside Phi = B (x^2 - y^2) / r^5
     with B = -(2/3) A R^5 (continuous normal velocity at r = R).  A sets an initial
@@ -189,7 +192,7 @@ def _osc3d_build(N, opts):
     R = OSC_R
     opts = with_defaults(opts, pb_factor=OSC_PB * min(1.0, OSC_PB_N / N))
     omega = 2 * math.pi / _osc_period_3d()
-    A = 0.5 * float(opts.get("amplitude", 0.05)) * omega
+    A = 0.5 * float(opts.get("amplitude", OSC3D_AMP)) * omega
     B = -2.0 / 3.0 * A * R ** 5
     rr = "maximum(sqrt(x**2 + y**2 + z**2), 1e-300)"
     inside = [f"{2 * A} * x", f"-{2 * A} * y", "0"]
@@ -524,7 +527,9 @@ CASES = {
     "oscillating_drop_3d": Case(
         "oscillating_drop_3d", "3D drop, R = 0.2, started with the n = 2 potential flow: Lamb period",
         (10, 20, 30), 10, _osc3d_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_3d()),
-        {"R": OSC_R, **_REF_DROP, "period": _osc_period_3d(),
+        {"R": OSC_R, **_REF_DROP, "nu": OSC_NU, "amplitude": OSC3D_AMP, "start": "potential n = 2",
+         "background_pressure": "sigma / h up to N = 20, then held at that value",
+         "period": _osc_period_3d(),
          "solution": "omega^2 = n(n-1)(n+1)(n+2) sigma / (R^3 ((n+1) rho_d + n rho_o)), n = 2"},
         observe_every=5, observe=_observe, error_metric="period_error"),
 }

@@ -60,3 +60,16 @@ def test_validate_refuses_an_option_the_case_does_not_read(capsys):
     # an option the case reads only through its defaults copy (oscillating_drop's nu) is accepted
     assert main(["validate", "oscillating_drop", "--model", "diffuse", "--resolution", "6",
                  "--opt", "nu=0.05", "--opt", "end=0.001"]) == 0
+
+
+def test_two_phase_references_record_the_viscosity_their_build_runs():
+    """The `reference` block a two-phase case writes to --json names the viscosity the
+    case runs (the 3D oscillating drop said 0.05 while it ran 0.01 until session 13)."""
+    from psph.validate.two_phase import CASES as TWO_PHASE
+
+    for name, case in TWO_PHASE.items():
+        cfg = case.build(case.ci_resolution, {})
+        phases = list(cfg["phases"].values())
+        nus = {p["mu"] / p["rho0"] for p in phases}
+        assert len(nus) == 1, name
+        assert case.reference["nu"] == pytest.approx(nus.pop()), name
