@@ -9,9 +9,11 @@ the reference radius"): runs `validate static_drop` (2D, diffuse) and prints, ev
               d = sigma / (4 beta R))
     band_eps  width of the band |C| < 0.76 over that of the tanh of width eps (2 sqrt2 eps)
     J0, J1    the radial integral int f_r dr over 0.5 R_e < r < 1.5 R_e of the SPH pressure
-              force, in units of sigma / RC, split into its zeroth-order (arrangement) part
-              a0_i = -(2 p_i / rho_i) sum_j V_j grad W_ij, zero on a regular arrangement,
-              and the gradient part a1_i = -sum_j V_j (p_j - p_i) / rho_i grad W_ij (~ the jump);
+              force (Hu & Adams, -(1/m_i) sum_j (V_i^2 + V_j^2) p_ij grad W_ij), in units of
+              sigma / RC, split into its zeroth-order (arrangement) part
+              a0_i = -(p_i / m_i) sum_j (V_i^2 + V_j^2) grad W_ij, zero on a regular arrangement,
+              and the gradient part a1_i = -(1/m_i) sum_j (V_i^2 + V_j^2) (p_ij - p_i) grad W_ij
+              (~ the jump);
               at rest J0 + J1 balances the capillary force's integral: J0 > 0 is the part of
               the surface tension that the particle arrangement under the background
               pressure carries instead of the pressure jump (session 13)
@@ -43,7 +45,7 @@ def pressure_force_split(sim, centre, Re):
     sum_i m_i a_i . r_hat / (2 pi r_i) (docstring above)."""
     P, S, m = sim.P, sim.solver, sim.model
     A, n = P.arrays, P.n_real
-    x, p, rho, V, mass, kind = A["x"], A["p"], A["rho"], A["vol"], A["m"], A["kind"]
+    x, p, rho, V, kind = A["x"], A["p"], A["rho"], A["vol"], A["kind"]
     off, nbr = S.offsets, S.nbr
     w, f = np.empty(nbr.shape[0]), np.empty(nbr.shape[0])
     pair_wf_into(m.kid, m.dim, m.h, x, off, nbr, n, w, f)
