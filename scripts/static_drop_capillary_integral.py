@@ -72,6 +72,8 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--every", type=float, default=0.05)
     a = ap.parse_args()
+    if not a.every > 0:
+        ap.error(f"--every must be > 0, got {a.every:g}")
     opts = dict(kv.split("=", 1) for kv in a.opt)
     opts.setdefault("model", "diffuse")
     stop = opts.pop("stop", None)
