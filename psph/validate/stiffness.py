@@ -1,0 +1,93 @@
+r"""Stiffness of the discrete capillary force against an n = 2 deformation (a static measure).
+
+The Laplace cases (static_drop) check the isotropic part of the capillary force: the
+pressure jump of a round drop.  A deformed drop is restored by the anisotropic part
+(the n n term of the stress forms), which sets the oscillating drop's frequency and
+the shear drop's deformation; this module measures that part alone, without time
+stepping.
+
+A drop r = R (1 + d f), f = (x^2 - y^2) / r^2 (2D: cos 2t; 3D: sin^2 t cos 2p, a degree-2
+harmonic), is laid on the lattice at rest with uniform pressure, for several d.  On the
+perfect periodic lattice the pressure and viscous forces vanish, so one evaluation of the
+accelerations gives the capillary force alone.  Its power on the mode's velocity field
+u = (x, -y[, 0]) (normal speed R f at r = R per unit rate of d; u is linear, so smooth
+across the interface band) is
+
+    Q(d) = sum_i m_i a_i . u_i  =  -dE/dd  =  -K d,
+
+with the exact sharp-interface stiffness (surface energy E = sigma (area), volume fixed)
+
+    2D:  K = 3 pi sigma R              (n^2 - 1 = 3, int cos^2 2t dt = pi)
+    3D:  K = 64 pi sigma R^2 / 15      ((l - 1)(l + 2) = 4, int f^2 dOmega = 16 pi / 15).
+
+The amplitude is taken from the discrete drop (its phase for csf, C > -1 weighted by
+(1 + C) / 2 for diffuse): d = sum V q / (pi R^4) in 2D, sum V q / (16 pi R^5 / 15) in 3D,
+q = x^2 - y^2 (the second moment of r = R (1 + d f) to first order in d).  K is the
+least-squares slope of Q against d over d in [-0.1, 0.1]; `stiffness_ratio` = K / K_exact.
+The diffuse model's colour is relaxed at frozen particles first (as in every diffuse scene).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import two_phase as tp
+
+
+def _shape(R: float, d: float, dim: int) -> dict:
+    r2 = "maximum(x**2 + y**2, 1e-300)" if dim == 2 else "maximum(x**2 + y**2 + z**2, 1e-300)"
+    r = "hypot(x, y)" if dim == 2 else "sqrt(x**2 + y**2 + z**2)"
+    return {"where": f"{R} * (1 + {d} * (x**2 - y**2) / {r2}) - {r}"}
+
+
+def exact_stiffness(R: float, sigma: float, dim: int) -> float:
+    return 3.0 * math.pi * sigma * R if dim == 2 else 64.0 * math.pi * sigma * R * R / 15.0
+
+
+def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side: float):
+    from mpi4py import MPI
+
+    from ..config import validate
+    from ..parallel.comm import Comm
+    from ..simulation import Simulation
+
+    cfg = tp._drop_config("capillary_stiffness", N, dict(opts), _shape(R, d, dim), 2.0 * R / N, 0.01, 1.5, 0.1,
+                          None, dim=dim, side=side, centred=True)
+    sim = Simulation(validate(cfg), Comm(MPI.COMM_SELF))
+    sim._begin_step()
+    P = sim.P
+    a = np.zeros((P.n_real, dim))
+    diffuse = sim.model.interface == "diffuse"
+    sim.solver.evaluate(P, a, np.zeros(P.n_real), np.zeros(P.n_real) if diffuse else None)
+    fl = P.real("kind") == 0
+    x, m, V = P.real("x")[fl], P.real("m")[fl], P.real("vol")[fl]
+    u = np.zeros_like(x)
+    u[:, 0], u[:, 1] = x[:, 0], -x[:, 1]
+    Q = float((m[:, None] * a[fl] * u).sum())
+    if diffuse:
+        frac = 0.5 * (1.0 + P.real("C")[fl])
+    else:
+        frac = (P.real("phase")[fl] == sim.model.liquid).astype(float)
+    q = x[:, 0] ** 2 - x[:, 1] ** 2
+    norm = math.pi * R ** 4 if dim == 2 else 16.0 * math.pi * R ** 5 / 15.0
+    return Q, float((frac * V * q).sum() / norm), sim.model.sigma
+
+
+def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2, amplitudes=tuple(np.linspace(-0.1, 0.1, 9))) -> dict:
+    """K / K_exact of the capillary force (docstring above) for the model and form in
+    opts (the two-phase cases' options: model, form, h_factor, kernel, width, ...)."""
+    opts = dict(opts or {})
+    R, side = tp.OSC_R, (1.0 if dim == 2 else 0.8)
+    rows = [_power_and_amplitude(N, d, opts, dim, R, side) for d in amplitudes]
+    Q = np.array([r[0] for r in rows])
+    de = np.array([r[1] for r in rows])
+    sigma = rows[0][2]
+    A = np.vstack([de, np.ones_like(de)]).T
+    (slope, offset), *_ = np.linalg.lstsq(A, Q, rcond=None)
+    K = -float(slope)
+    K_exact = exact_stiffness(R, sigma, dim)
+    resid = float(np.sqrt(np.mean((Q - A @ [slope, offset]) ** 2)))
+    return {"stiffness_ratio": K / K_exact, "K": K, "K_exact": K_exact,
+            "fit_residual": resid / (abs(K) * max(abs(de).max(), 1e-300)),
+            "amplitudes": de.tolist(), "power": Q.tolist(), "N": N, "dim": dim, "options": opts}

@@ -1,0 +1,38 @@
+"""The n = 2 stiffness of the discrete capillary force (psph/validate/stiffness.py), a static
+measure: prints K / K_exact per model and resolution.
+
+    scripts/in-env python scripts/mode2_stiffness.py --resolution 20 --resolution 40 [--dim 3]
+        [--model csf --model diffuse] [--opt KEY=VALUE ...] [--json F]
+"""
+import argparse
+import json
+import time
+
+from psph.validate.stiffness import mode2_stiffness
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--resolution", type=int, action="append", help="particles per diameter (repeatable)")
+    ap.add_argument("--model", action="append", choices=("csf", "diffuse"))
+    ap.add_argument("--dim", type=int, default=2, choices=(2, 3))
+    ap.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    opts = dict(kv.split("=", 1) for kv in a.opt)
+    out = []
+    for model in a.model or ["csf", "diffuse"]:
+        for N in a.resolution or [20, 40]:
+            t0 = time.perf_counter()
+            r = mode2_stiffness(N, {**opts, "model": model}, dim=a.dim)
+            r["wall_time_s"] = time.perf_counter() - t0
+            out.append(r)
+            print(f"{model:8s} {a.dim}D N = {N:3d}: K / K_exact = {r['stiffness_ratio']:.4f} "
+                  f"(fit residual {r['fit_residual']:.3f}, {r['wall_time_s']:.0f} s)", flush=True)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(out, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,54 @@
+"""The n = 2 stiffness of the discrete capillary force (psph/validate/stiffness.py): the
+anisotropic part of the force, which restores a deformed drop, against the sharp
+interface's K = 3 pi sigma R (2D) / 64 pi sigma R^2 / 15 (3D).
+
+The Laplace tests check only the isotropic part (a round drop's pressure jump); a form that
+lost or mis-scaled its n n term would pass them and fail these.  Bounds are the measured
+values (docs/validation.md "Stiffness of the capillary force") with room for the lattice's
+sampling noise (fit residual ~2-3 % at N = 20), not the 3 % of the oscillating-drop target:
+the point is that each form restores the mode with about sigma's stiffness, and that the
+measure itself is normalised right (the curvature form, an independent discretisation,
+comes out near 1).
+"""
+import pytest
+
+from psph.validate.stiffness import exact_stiffness, mode2_stiffness
+
+
+def test_the_exact_stiffness_is_the_surface_energy_of_a_degree_two_deformation():
+    import math
+
+    import numpy as np
+
+    # 2D: perimeter of r = R (1 + d cos 2t) at fixed area, numerically: E = sigma L, K = d^2E/dd^2
+    R, d = 0.2, 1e-3
+    t = np.linspace(0.0, 2 * math.pi, 20001)[:-1]
+
+    def length(d):
+        r = R * (1 + d * np.cos(2 * t))
+        r = r * math.sqrt(math.pi * R ** 2 / (0.5 * (r ** 2).mean() * 2 * math.pi))  # same area
+        rp = np.gradient(r, t[1] - t[0])
+        return float(np.sqrt(r ** 2 + rp ** 2).mean() * 2 * math.pi)
+
+    K = (length(d) - 2 * length(0.0) + length(-d)) / d ** 2
+    assert K == pytest.approx(exact_stiffness(R, 1.0, 2), rel=1e-3)
+
+
+def test_csf_stress_form_restores_a_2d_deformation_with_about_sigmas_stiffness():
+    r = mode2_stiffness(20, {"model": "csf"})
+    assert 0.88 < r["stiffness_ratio"] < 1.02, r  # measured 0.953 (N = 40: 0.950)
+
+
+def test_csf_curvature_form_gives_the_sharp_stiffness_which_checks_the_measure():
+    r = mode2_stiffness(20, {"model": "csf", "form": "curvature"})
+    assert 0.95 < r["stiffness_ratio"] < 1.10, r  # measured 1.029 (N = 40: 1.045)
+
+
+def test_diffuse_stress_form_restores_a_2d_deformation():
+    r = mode2_stiffness(20, {"model": "diffuse"})
+    assert 0.80 < r["stiffness_ratio"] < 1.0, r  # measured 0.876 (N = 40: 0.937)
+
+
+def test_csf_stress_form_restores_a_3d_deformation():
+    r = mode2_stiffness(10, {"model": "csf"}, dim=3)
+    assert 0.82 < r["stiffness_ratio"] < 1.02, r  # measured 0.900 (N = 20: 0.969)
