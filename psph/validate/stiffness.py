@@ -74,7 +74,8 @@ def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side:
     return Q, float((frac * V * q).sum() / norm), sim.model.sigma
 
 
-def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2, amplitudes=tuple(np.linspace(-0.1, 0.1, 9))) -> dict:
+def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2,
+                    amplitudes=tuple(np.linspace(-0.1, 0.1, 9))) -> dict:
     """K / K_exact of the capillary force (docstring above) for the model and form in
     opts (the two-phase cases' options: model, form, h_factor, kernel, width, ...)."""
     opts = dict(opts or {})

@@ -434,19 +434,19 @@ def _fit_damped(t, s, omega_ref):
     return float(w), float(g), math.sqrt(res / t.size) / scale
 
 
-def _osc_viscous_2d(opts):
-    """The 2D case's viscous normal mode (psph/validate/viscous_modes.py): (period, damping)
+def _osc_viscous(opts, dim=2):
+    """The case's viscous normal mode (psph/validate/viscous_modes.py): (period, damping rate)
     of the n = 2 mode at the case's nu, both fluids alike (rho = sigma = 1, R = OSC_R)."""
-    from .viscous_modes import normal_mode_2d
+    from .viscous_modes import normal_mode_2d, normal_mode_3d
 
     nu = float(opts.get("nu", OSC_NU))
-    s = normal_mode_2d(2, OSC_R, 1.0, 1.0, 1.0, nu, nu)
+    s = (normal_mode_2d if dim == 2 else normal_mode_3d)(2, OSC_R, 1.0, 1.0, 1.0, nu, nu)
     return 2.0 * math.pi / s.imag, -s.real
 
 
 def _measure_oscillation(sim, history, opts, period_ref, viscous=None):
-    """viscous: (period, damping rate) of the viscous linear mode at the case's nu, or None
-    (3D: not computed); reported beside Lamb's inviscid period_ref."""
+    """viscous: (period, damping rate) of the viscous linear mode at the case's nu (or None),
+    reported beside Lamb's inviscid period_ref."""
     t, ca, out, series = _common(sim, history)
     s = np.array([h[5] for h in history])
     series["Ixx_minus_Iyy"] = s.tolist()
@@ -510,7 +510,7 @@ def _measure_oscillation(sim, history, opts, period_ref, viscous=None):
     })
     if viscous is not None:
         # Lamb's period is the inviscid limit; at the case's nu the interface's vorticity layer
-        # lengthens the period (2D, nu = 0.01: by 8.8 %) and damps the mode.
+        # lengthens the period (nu = 0.01: by 8.8 % in 2D, 9.9 % in 3D) and damps the mode.
         T_v, g_v = viscous
         out.update({"period_viscous": T_v, "damping_rate_viscous": g_v,
                     "period_error_viscous": abs(period_fit - T_v) / T_v if math.isfinite(period_fit)
@@ -542,7 +542,7 @@ CASES = {
         observe_every=20, observe=_observe, error_metric="laplace_error"),
     "oscillating_drop": Case(
         "oscillating_drop", "2D drop started with the n = 2 potential flow, R = 0.2: Lamb n = 2 period 0.3245",
-        (20, 40, 80), 20, _osc_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_2d(), _osc_viscous_2d(o)),
+        (20, 40, 80), 20, _osc_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_2d(), _osc_viscous(o)),
         {"R": OSC_R, **_REF_DROP, "nu": OSC_NU, "amplitude": OSC_AMP, "start": "potential n = 2",
          "background_pressure": "sigma / h up to N = 20, then held at that value",
          "period": _osc_period_2d(),
@@ -552,10 +552,13 @@ CASES = {
         observe_every=5, observe=_observe, error_metric="period_error"),
     "oscillating_drop_3d": Case(
         "oscillating_drop_3d", "3D drop, R = 0.2, started with the n = 2 potential flow: Lamb period",
-        (10, 20, 30), 10, _osc3d_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_3d()),
+        (10, 20, 30), 10, _osc3d_build,
+        lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_3d(), _osc_viscous(o, 3)),
         {"R": OSC_R, **_REF_DROP, "nu": OSC_NU, "amplitude": OSC3D_AMP, "start": "potential n = 2",
          "background_pressure": "sigma / h up to N = 20, then held at that value",
          "period": _osc_period_3d(),
-         "solution": "omega^2 = n(n-1)(n+1)(n+2) sigma / (R^3 ((n+1) rho_d + n rho_o)), n = 2"},
+         "solution": "omega^2 = n(n-1)(n+1)(n+2) sigma / (R^3 ((n+1) rho_d + n rho_o)), n = 2",
+         "period_viscous": "the n = 2 mode of the two viscous fluids at the case's nu "
+                           "(psph/validate/viscous_modes.py; nu = 0.01: 1.099 x Lamb's, damping 2.58 /s)"},
         observe_every=5, observe=_observe, error_metric="period_error"),
 }

@@ -98,24 +98,108 @@ def lamb_omega_2d(n: int, R: float, sigma: float, rho1: float, rho2: float) -> f
     return math.sqrt((n ** 3 - n) * sigma / (R ** 3 * (rho1 + rho2)))
 
 
-def normal_mode_2d(n: int, R: float, sigma: float, rho1: float, rho2: float, mu1: float, mu2: float,
-                   steps: int = 8) -> complex:
-    """Complex rate s = -gamma + i omega of mode n (the root that tends to Lamb's as mu -> 0).
-    The viscosities are raised from 1e-4 of theirs to theirs in `steps` geometric stages, each
-    root the start of the next (the root moves continuously with mu)."""
-    w0 = lamb_omega_2d(n, R, sigma, rho1, rho2)
+def _continue(F, w0: float, steps: int) -> complex:
+    """The root of F(s, f) near s = i w0 at f = 1, followed from f = 1e-4 (the viscosities'
+    factor) in `steps` geometric stages by the secant method, each root the start of the next."""
     s = complex(0.0, w0)
     for k in range(steps + 1):
         f = 1e-4 ** (1.0 - k / steps)
-        F = lambda z: dispersion_2d(z, n, R, sigma, rho1, rho2, f * mu1, f * mu2)
         s0, s1 = s, s * (1.0 + 1e-4) + 1e-4
-        f0, f1 = F(s0), F(s1)
+        f0, f1 = F(s0, f), F(s1, f)
         for _ in range(60):
             if f1 == f0:
                 break
             s2 = s1 - f1 * (s1 - s0) / (f1 - f0)
-            s0, f0, s1, f1 = s1, f1, s2, F(s2)
+            s0, f0, s1, f1 = s1, f1, s2, F(s2, f)
             if abs(s1 - s0) < 1e-12 * abs(s1):
                 break
         s = s1
     return s
+
+
+def normal_mode_2d(n: int, R: float, sigma: float, rho1: float, rho2: float, mu1: float, mu2: float,
+                   steps: int = 8) -> complex:
+    """Complex rate s = -gamma + i omega of mode n (the root that tends to Lamb's as mu -> 0),
+    followed from 1e-4 of the viscosities (the root moves continuously with mu)."""
+    return _continue(lambda z, f: dispersion_2d(z, n, R, sigma, rho1, rho2, f * mu1, f * mu2),
+                     lamb_omega_2d(n, R, sigma, rho1, rho2), steps)
+
+
+# --------------------------------------------------------------------------- 3D (a drop)
+# A degree-l deformation r = R + eta Y_l of a sphere.  In each fluid the poloidal field
+# u = grad(g Y) + curl curl(x f Y), laplacian (g Y) = 0, (laplacian - q^2)(f Y) = 0, p = -rho s g Y:
+#     u_r = (g' + l (l + 1) f / r) Y = U Y,   u_tangential = (g / r + f / r + f') grad_sphere Y = T grad Y,
+# inside g = a1 (r / R)^l, f = b1 i_l(q1 r) / i_l(q1 R); outside g = a2 (R / r)^(l+1),
+# f = b2 k_l(q2 r) / k_l(q2 R) (modified spherical Bessel functions).  At r = R: U, T and the
+# shear coefficient mu (T' - T / r + U / r) continuous, and
+#     (p1 - 2 mu1 U1') - (p2 - 2 mu2 U2') = sigma (l - 1)(l + 2) eta / R^2,   s eta = U.
+
+def _sph_i_ratio(l: int, x: complex) -> complex:
+    """i_l'(x) / i_l(x), the modified spherical Bessel function of the first kind, 1 <= l <= 3,
+    from closed forms scaled by exp(-x) (i_l' = i_{l-1} - (l + 1) i_l / x; |x| >~ 1: the
+    closed forms cancel for small x, which the drop's modes, |q R| > 3, do not reach)."""
+    e = np.exp(-2.0 * x)
+    sh, ch = 0.5 * (1.0 - e), 0.5 * (1.0 + e)  # exp(-x) sinh x, exp(-x) cosh x
+    i = [sh / x, ch / x - sh / x ** 2, (3.0 / x ** 3 + 1.0 / x) * sh - 3.0 / x ** 2 * ch]
+    i.append(i[1] - 5.0 * i[2] / x)  # i_3 by the recurrence i_{l+1} = i_{l-1} - (2 l + 1) i_l / x
+    return complex((i[l - 1] - (l + 1) * i[l] / x) / i[l])
+
+
+def _sph_k_ratio(l: int, x: complex) -> complex:
+    """k_l'(x) / k_l(x), the modified spherical Bessel function of the second kind
+    (k_l ~ exp(-x) x^-1 sum of powers of 1/x, scaled by exp(x)), 1 <= l <= 3;
+    k_l' = -k_{l-1} - (l + 1) k_l / x."""
+    k = [1.0 / x, 1.0 / x + 1.0 / x ** 2, 1.0 / x + 3.0 / x ** 2 + 3.0 / x ** 3,
+         1.0 / x + 6.0 / x ** 2 + 15.0 / x ** 3 + 15.0 / x ** 4]
+    return complex((-k[l - 1] - (l + 1) * k[l] / x) / k[l])
+
+
+def dispersion_3d(s: complex, l: int, R: float, sigma: float, rho1: float, rho2: float,
+                  mu1: float, mu2: float) -> complex:
+    """The determinant whose zeros are the complex rates s of a drop's mode l (above)."""
+    q1, q2 = np.sqrt(s * rho1 / mu1), np.sqrt(s * rho2 / mu2)
+    L = l * (l + 1)
+    r = R
+    cols = []
+    for side in (1, 2):
+        q, ratio = (q1, _sph_i_ratio(l, q1 * R)) if side == 1 else (q2, _sph_k_ratio(l, q2 * R))
+        # potential column: g(R) = 1
+        if side == 1:
+            g, g1, g2 = 1.0, l / r, l * (l - 1) / r ** 2
+        else:
+            g, g1, g2 = 1.0, -(l + 1) / r, (l + 1) * (l + 2) / r ** 2
+        U, T = g1, g / r
+        dU, dT = g2, g1 / r - g / r ** 2
+        pot = (U, T, dU, dT, g)
+        # vortical column: f(R) = 1
+        f, f1 = 1.0, q * ratio
+        f2 = q * q + L / r ** 2 - 2.0 * f1 / r
+        U, T = L * f / r, f / r + f1
+        dU, dT = L * (f1 / r - f / r ** 2), f1 / r - f / r ** 2 + f2
+        vort = (U, T, dU, dT, 0.0)
+        cols.append((pot, vort))
+    mu, rho = (mu1, mu2), (rho1, rho2)
+    g_s = sigma * (l - 1) * (l + 2) / (R ** 2 * s)
+    M = np.zeros((4, 4), dtype=complex)
+    for side in (0, 1):
+        sign = 1.0 if side == 0 else -1.0
+        for k, (U, T, dU, dT, gR) in enumerate(cols[side]):
+            c = 2 * side + k
+            M[0, c] = sign * U
+            M[1, c] = sign * T
+            M[2, c] = sign * mu[side] * (dT - T / r + U / r)
+            M[3, c] = sign * (-rho[side] * s * gR - 2.0 * mu[side] * dU)
+            if side == 0:
+                M[3, c] -= g_s * U
+    return complex(np.linalg.det(M))
+
+
+def lamb_omega_3d(l: int, R: float, sigma: float, rho1: float, rho2: float) -> float:
+    return math.sqrt(l * (l - 1) * (l + 1) * (l + 2) * sigma / (R ** 3 * ((l + 1) * rho1 + l * rho2)))
+
+
+def normal_mode_3d(l: int, R: float, sigma: float, rho1: float, rho2: float, mu1: float, mu2: float,
+                   steps: int = 8) -> complex:
+    """Complex rate of a drop's mode l (2 <= l <= 3), continued from near-inviscid as in 2D."""
+    return _continue(lambda z, f: dispersion_3d(z, l, R, sigma, rho1, rho2, f * mu1, f * mu2),
+                     lamb_omega_3d(l, R, sigma, rho1, rho2), steps)
