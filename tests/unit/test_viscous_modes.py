@@ -82,3 +82,12 @@ def test_spherical_bessel_ratios_satisfy_their_differential_equation(l):
             r = ratio(l, x)
             dr = (ratio(l, x + e) - ratio(l, x - e)) / (2 * e)
             assert abs(x * x * (dr + r * r) + 2 * x * r - (x * x + l * (l + 1))) < 1e-6 * abs(x * x)
+
+
+def test_a_drop_in_a_near_vacuum_damps_at_lambs_free_drop_rate():
+    # ../shared/VALIDATION.md: gamma = (n - 1)(2 n + 1) nu / R^2 for a 3D drop in vacuum
+    # (ambient 1000 x lighter and as viscous kinematically: its slip layer carries no energy)
+    R, nu, n = 0.2, 0.001, 2
+    s = normal_mode_3d(n, R, 1.0, 1.0, 1e-3, nu, nu * 1e-3)
+    assert -s.real == pytest.approx((n - 1) * (2 * n + 1) * nu / R ** 2, rel=0.02)
+    assert s.imag == pytest.approx(lamb_omega_3d(n, R, 1.0, 1.0, 1e-3), rel=1e-3)
