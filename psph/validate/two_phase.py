@@ -29,6 +29,10 @@ matching decaying harmonic), T = 2 pi sqrt(R^3 (3 rho_d + 2 rho_o) / (24 sigma))
 The period and damping rate come from a damped-sinusoid fit (with an offset) of
 I_xx - I_yy (second moments of the drop: its phase for csf, the colour for
 diffuse) from its first extremum on; the zero-crossing period is reported too.
+Lamb's period is the inviscid limit: both cases also report the n = 2 mode of the two
+viscous fluids at the case's nu (period_viscous, damping_rate_viscous,
+period_error_viscous; psph/validate/viscous_modes.py): at nu = 0.01 the physical period is
+8.8 % (2D) / 9.9 % (3D) longer than Lamb's.
 
 Options: model (csf | diffuse), form (csf: stress | curvature; diffuse:
 stress | potential), kernel, h_factor, end, background_pressure (default
