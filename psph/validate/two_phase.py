@@ -498,6 +498,8 @@ def _measure_oscillation(sim, history, opts, period_ref, viscous=None):
     period_natural = 2.0 * math.pi / math.hypot(w_fit, g_fit) if w_fit > 0 else float("nan")
     out.update({
         "period_error": abs(period_fit - period_ref) / period_ref if math.isfinite(period_fit) else float("nan"),
+        # (signed: + a period longer than Lamb's; period_error is its magnitude)
+        "period_signed_error": (period_fit - period_ref) / period_ref if math.isfinite(period_fit) else float("nan"),
         "period": period_fit,
         "period_natural": period_natural,
         "period_natural_error": abs(period_natural - period_ref) / period_ref
