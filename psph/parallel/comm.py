@@ -65,6 +65,12 @@ def world() -> Comm:
     return _WORLD
 
 
+def serial() -> Comm:
+    """A communicator of this rank alone (MPI.COMM_SELF): serial diagnostics that build
+    their own small simulations (psph/validate/stiffness.py) whatever the job's size."""
+    return Comm(MPI.COMM_SELF)
+
+
 def abort_if_parallel(code: int = 1) -> None:
     """After an unexpected error on one rank: abort the whole job (so the
     other ranks do not wait forever in a collective); no-op on one rank."""

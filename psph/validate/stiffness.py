@@ -46,15 +46,13 @@ def exact_stiffness(R: float, sigma: float, dim: int) -> float:
 
 
 def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side: float):
-    from mpi4py import MPI
-
     from ..config import validate
-    from ..parallel.comm import Comm
+    from ..parallel.comm import serial
     from ..simulation import Simulation
 
     cfg = tp._drop_config("capillary_stiffness", N, dict(opts), _shape(R, d, dim), 2.0 * R / N, 0.01, 1.5, 0.1,
                           None, dim=dim, side=side, centred=True)
-    sim = Simulation(validate(cfg), Comm(MPI.COMM_SELF))
+    sim = Simulation(validate(cfg), serial())
     sim._begin_step()
     P = sim.P
     a = np.zeros((P.n_real, dim))
