@@ -444,6 +444,8 @@ def _osc_viscous(opts, dim=2):
     from .viscous_modes import normal_mode_2d, normal_mode_3d
 
     nu = float(opts.get("nu", OSC_NU))
+    if not nu > 0.0:  # an inviscid run: Lamb's mode, undamped
+        return (_osc_period_2d() if dim == 2 else _osc_period_3d()), 0.0
     s = (normal_mode_2d if dim == 2 else normal_mode_3d)(2, OSC_R, 1.0, 1.0, 1.0, nu, nu)
     return 2.0 * math.pi / s.imag, -s.real
 
@@ -548,7 +550,8 @@ CASES = {
         observe_every=20, observe=_observe, error_metric="laplace_error"),
     "oscillating_drop": Case(
         "oscillating_drop", "2D drop started with the n = 2 potential flow, R = 0.2: Lamb n = 2 period 0.3245",
-        (20, 40, 80), 20, _osc_build, lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_2d(), _osc_viscous(o)),
+        (20, 40, 80), 20, _osc_build,
+        lambda s, h, o: _measure_oscillation(s, h, o, _osc_period_2d(), _osc_viscous(o)),
         {"R": OSC_R, **_REF_DROP, "nu": OSC_NU, "amplitude": OSC_AMP, "start": "potential n = 2",
          "background_pressure": "sigma / h up to N = 20, then held at that value",
          "period": _osc_period_2d(),
