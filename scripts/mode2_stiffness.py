@@ -6,6 +6,7 @@ measure: prints K / K_exact per model and resolution.
 """
 import argparse
 import json
+import sys
 import time
 
 from psph.validate.stiffness import mode2_stiffness
@@ -19,12 +20,21 @@ def main():
     ap.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--json")
     a = ap.parse_args()
+    bad = [kv for kv in a.opt if "=" not in kv]
+    if bad:
+        ap.error(f"--opt takes KEY=VALUE, got {bad[0]!r}")
+    if any(N < 4 for N in a.resolution or []):
+        ap.error("--resolution must be at least 4 particles per diameter")
     opts = dict(kv.split("=", 1) for kv in a.opt)
     out = []
     for model in a.model or ["csf", "diffuse"]:
         for N in a.resolution or [20, 40]:
             t0 = time.perf_counter()
-            r = mode2_stiffness(N, {**opts, "model": model}, dim=a.dim)
+            try:
+                r = mode2_stiffness(N, {**opts, "model": model}, dim=a.dim)
+            except ValueError as e:  # an unused option, a bad value (the config's own messages)
+                print(f"error: {e}", file=sys.stderr)
+                return 2
             r["wall_time_s"] = time.perf_counter() - t0
             out.append(r)
             print(f"{model:8s} {a.dim}D N = {N:3d}: K / K_exact = {r['stiffness_ratio']:.4f} "
@@ -35,4 +45,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

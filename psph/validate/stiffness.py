@@ -50,8 +50,15 @@ def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side:
     from ..parallel.comm import serial
     from ..simulation import Simulation
 
-    cfg = tp._drop_config("capillary_stiffness", N, dict(opts), _shape(R, d, dim), 2.0 * R / N, 0.01, 1.5, 0.1,
+    from .cases import Options, unused_options
+
+    o = Options(opts)
+    cfg = tp._drop_config("capillary_stiffness", N, o, _shape(R, d, dim), 2.0 * R / N, 0.01, 1.5, 0.1,
                           None, dim=dim, side=side, centred=True)
+    unused = unused_options(o)
+    if unused:  # (a typo would otherwise measure the default silently)
+        raise ValueError(f"mode2_stiffness: option(s) {', '.join(unused)} not used (it reads: "
+                         f"{', '.join(sorted(o.read))})")
     sim = Simulation(validate(cfg), serial())
     sim._begin_step()
     P = sim.P

@@ -1,5 +1,5 @@
-r"""Normal modes of a circular interface between two viscous fluids (2D): the reference
-the oscillating_drop case needs beside Lamb's inviscid period.
+r"""Normal modes of a circular (2D) or spherical (3D) interface between two viscous fluids:
+the reference the oscillating-drop cases need beside Lamb's inviscid period.
 
 Lamb's n = 2 period is the inviscid limit.  Between two viscous fluids the potential flows
 inside and outside slip past each other at the interface (their tangential velocities jump
@@ -7,9 +7,10 @@ by 2 R |d'| sin n t), and the vorticity layer of thickness delta = sqrt(2 nu / o
 carries that jump both damps the mode and lengthens its period, by the same amount to
 leading order, ~ n nu / (2 delta R) (a Stokes layer's impedance has equal real and imaginary
 parts): a correction O(sqrt(nu / (omega R^2))), not O(nu).  At the case's nu = 0.01
-(R = 0.2, sigma = rho = 1) it is 8.8 % of the period.
+(R = 0.2, sigma = rho = 1) it is 8.8 % of the period in 2D, 9.9 % in 3D.
 
-Linear theory (perturbations ~ exp(s t + i n theta)).  In each fluid
+Linear theory, 2D (perturbations ~ exp(s t + i n theta); 3D: the block comment above
+dispersion_3d).  In each fluid
 u = grad phi + curl(psi z),  laplacian phi = 0,  laplacian psi = (s / nu) psi,  p = -rho s phi:
 
     inside   phi = a1 (r / R)^n,   psi = b1 I_n(q1 r) / I_n(q1 R)
@@ -27,8 +28,10 @@ near Lamb's s = i omega_0 is found by the secant method.  I_n and K_n of complex
     I_n(x) = (1/pi) int_0^pi exp(x cos t) cos(n t) dt,
     K_n(x) = int_0^inf exp(-x cosh t) cosh(n t) dt.
 
-numpy only.  Checked (tests/unit/test_viscous_modes.py) against the inviscid limit (Lamb) and
-the boundary-layer limit (damping = frequency shift = n nu / (2 delta R)).
+numpy only.  Checked (tests/unit/test_viscous_modes.py) against the inviscid limit (Lamb), the
+boundary-layer limit (damping = frequency shift = n nu / (2 delta R) in 2D,
+(2 l + 1) nu / (4 delta R) in 3D) and Lamb's free-drop damping (n - 1)(2 n + 1) nu / R^2 of a
+drop in a near-vacuum.
 """
 from __future__ import annotations
 
@@ -37,12 +40,14 @@ import math
 import numpy as np
 
 _T_I = np.linspace(0.0, math.pi, 2049)
+# numpy >= 2 names it trapezoid, 1.x trapz (pyproject allows numpy >= 1.24)
+_trapezoid = getattr(np, "trapezoid", None) or np.trapz
 
 
 def bessel_i(n: int, x: complex) -> complex:
     """exp(-x) I_n(x) (scaled: only ratios are used), integer n, complex x with Re x > 0."""
     f = np.exp(x * (np.cos(_T_I) - 1.0)) * np.cos(n * _T_I)
-    return complex(np.trapezoid(f, _T_I) / math.pi)
+    return complex(_trapezoid(f, _T_I) / math.pi)
 
 
 def bessel_k(n: int, x: complex) -> complex:
@@ -54,7 +59,7 @@ def bessel_k(n: int, x: complex) -> complex:
         t_max *= 1.5
     t = np.linspace(0.0, t_max, 4097)
     f = np.exp(-x * (np.cosh(t) - 1.0)) * np.cosh(n * t)
-    return complex(np.trapezoid(f, t))
+    return complex(_trapezoid(f, t))
 
 
 def _ratios(fn, n, x, sign):
@@ -201,5 +206,8 @@ def lamb_omega_3d(l: int, R: float, sigma: float, rho1: float, rho2: float) -> f
 def normal_mode_3d(l: int, R: float, sigma: float, rho1: float, rho2: float, mu1: float, mu2: float,
                    steps: int = 8) -> complex:
     """Complex rate of a drop's mode l (2 <= l <= 3), continued from near-inviscid as in 2D."""
+    if l not in (2, 3):
+        raise ValueError(f"normal_mode_3d: mode l = {l} not supported (2 or 3; the spherical Bessel "
+                         "ratios are written out up to l = 3)")
     return _continue(lambda z, f: dispersion_3d(z, l, R, sigma, rho1, rho2, f * mu1, f * mu2),
                      lamb_omega_3d(l, R, sigma, rho1, rho2), steps)

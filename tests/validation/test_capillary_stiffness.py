@@ -52,3 +52,8 @@ def test_diffuse_stress_form_restores_a_2d_deformation():
 def test_csf_stress_form_restores_a_3d_deformation():
     r = mode2_stiffness(10, {"model": "csf"}, dim=3)
     assert 0.82 < r["stiffness_ratio"] < 1.02, r  # measured 0.900 (N = 20: 0.969)
+
+
+def test_an_option_the_measure_does_not_read_is_refused():
+    with pytest.raises(ValueError, match="widht"):
+        mode2_stiffness(8, {"model": "csf", "widht": "2"})
