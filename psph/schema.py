@@ -184,7 +184,7 @@ SCHEMA = Section(
             {
                 "dx": Key("float", unit="m", gt=0, doc="initial particle spacing"),
                 "h_factor": Key("float", default=1.3, gt=0, doc="smoothing length h = h_factor * dx"),
-                "kernel": Key("choice", default="cubic_spline", choices=("cubic_spline", "wendland_c2"),
+                "kernel": Key("choice", default="cubic_spline", choices=("cubic_spline", "wendland_c2", "quintic_spline"),
                               doc="smoothing kernel (support 2h); see docs/model.md for the accuracy of each h_factor"),
             },
             doc="spatial resolution",

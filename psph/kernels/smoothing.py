@@ -1,4 +1,4 @@
-r"""SPH smoothing kernels: cubic spline (M4) and Wendland C2, 1D/2D/3D.
+r"""SPH smoothing kernels: cubic spline (M4), Wendland C2 and quintic spline (M6), 1D/2D/3D.
 
 All kernels have compact support :math:`r < 2h`; with :math:`q = r/h`,
 
@@ -25,6 +25,25 @@ t = 1 - q/2, for 0 <= q < 2 (zero beyond):
                                                 sigma_3 = 21 / (16 pi h^3)
             dW/dr   = -5 sigma_d q t^3 / h
             d2W/dr2 = -5 sigma_d t^2 (1 - 2 q) / h^2
+
+Quintic spline (M6; Morris, Fox & Zhu 1997, Morris 2000), written with support
+2h like the others: Morris's smoothing length is h_M = 2h/3 and s = r/h_M = 3q/2,
+for 0 <= s < 3 (zero beyond)::
+
+    W = sigma_d * [ (3 - s)^5 - 6 (2 - s)^5 + 15 (1 - s)^5 ]   (each term only
+                                                                 where positive)
+    sigma_1 = 1 / (120 h_M),  sigma_2 = 7 / (478 pi h_M^2),  sigma_3 = 1 / (120 pi h_M^3)
+
+    dW/dr   = sigma_d / h_M   * [ -5 (3 - s)^4 + 30 (2 - s)^4 - 75 (1 - s)^4 ]
+    d2W/dr2 = sigma_d / h_M^2 * [ 20 (3 - s)^3 - 120 (2 - s)^3 + 300 (1 - s)^3 ]
+
+Why it is here: under a constant (background) pressure the SPH pressure term is
+a pair repulsion 2 p V^2 W(r), and the particle lattice it acts on is an
+elastic solid whose shear moduli are the lattice sum's departure from the
+kernel's integral (which no volume-preserving strain changes).  For the
+quintic those moduli are 10-100 x smaller than for the cubic spline at the
+same support (docs/model.md, "Kernels"), so a background pressure stiffens
+a deformed interface far less.
 
 The radial argument ``r`` is a distance (r >= 0); ``W`` uses ``|r|`` so it is
 even in ``r``.  Vector gradients follow from ``grad_i W_ij = (dW/dr)(r_ij)
@@ -54,14 +73,16 @@ from numba import njit
 
 __all__ = [
     "KernelInfo", "KERNELS", "get_kernel",
-    "CUBIC_SPLINE", "WENDLAND_C2",
+    "CUBIC_SPLINE", "WENDLAND_C2", "QUINTIC_SPLINE",
     "cubic_w", "cubic_dwdr", "cubic_d2wdr2", "cubic_norm",
     "wendland_c2_w", "wendland_c2_dwdr", "wendland_c2_d2wdr2", "wendland_c2_norm",
+    "quintic_w", "quintic_dwdr", "quintic_d2wdr2", "quintic_norm",
     "w", "dwdr", "d2wdr2", "pair_values",
 ]
 
 CUBIC_SPLINE = 0
 WENDLAND_C2 = 1
+QUINTIC_SPLINE = 2
 
 
 @dataclass(frozen=True)
@@ -80,6 +101,10 @@ KERNELS: dict[str, KernelInfo] = {
         "wendland_c2", WENDLAND_C2, 2.0,
         "Wendland C2, support 2h; 1D: (1-q/2)^3(1.5q+1), 2D/3D: (1-q/2)^4(2q+1) "
         "(Wendland 1995; Dehnen & Aly 2012)"),
+    "quintic_spline": KernelInfo(
+        "quintic_spline", QUINTIC_SPLINE, 2.0,
+        "quintic B-spline M6 written with support 2h (Morris's h_M = 2h/3; Morris, "
+        "Fox & Zhu 1997): a lattice under a background pressure is far less elastic"),
 }
 
 
@@ -196,6 +221,72 @@ def wendland_c2_d2wdr2(r, h, dim):
 
 
 # --------------------------------------------------------------------------
+# quintic spline (M6), support 2h (Morris's h_M = 2h / 3)
+# --------------------------------------------------------------------------
+@njit(cache=True, fastmath=False)
+def quintic_norm(h, dim):
+    """Normalisation sigma_d of the quintic spline in terms of h_M = 2h/3 (NaN for a bad dim)."""
+    hm = 2.0 * h / 3.0
+    if dim == 1:
+        return 1.0 / (120.0 * hm)
+    elif dim == 2:
+        return 7.0 / (478.0 * math.pi * hm * hm)
+    elif dim == 3:
+        return 1.0 / (120.0 * math.pi * hm * hm * hm)
+    return np.nan
+
+
+@njit(cache=True, fastmath=False)
+def _quintic_terms(s):
+    """The three bracket sums of W, dW/ds and d2W/ds2 at s = r / h_M."""
+    a, b, c = 3.0 - s, 2.0 - s, 1.0 - s
+    w = dw = d2 = 0.0
+    if a > 0.0:
+        a2 = a * a
+        w += a2 * a2 * a
+        dw -= 5.0 * a2 * a2
+        d2 += 20.0 * a2 * a
+    if b > 0.0:
+        b2 = b * b
+        w -= 6.0 * b2 * b2 * b
+        dw += 30.0 * b2 * b2
+        d2 -= 120.0 * b2 * b
+    if c > 0.0:
+        c2 = c * c
+        w += 15.0 * c2 * c2 * c
+        dw -= 75.0 * c2 * c2
+        d2 += 300.0 * c2 * c
+    return w, dw, d2
+
+
+@njit(cache=True, fastmath=False)
+def quintic_w(r, h, dim):
+    q = abs(r) / h
+    s = quintic_norm(h, dim)
+    if q >= 2.0:  # (exactly 0 at the edge, whatever 1.5 q rounds to)
+        return 0.0 * s
+    return s * _quintic_terms(1.5 * q)[0]
+
+
+@njit(cache=True, fastmath=False)
+def quintic_dwdr(r, h, dim):
+    q = r / h
+    s = quintic_norm(h, dim) * 1.5 / h
+    if q >= 2.0:
+        return 0.0 * s
+    return s * _quintic_terms(1.5 * q)[1]
+
+
+@njit(cache=True, fastmath=False)
+def quintic_d2wdr2(r, h, dim):
+    q = r / h
+    s = quintic_norm(h, dim) * 2.25 / (h * h)
+    if q >= 2.0:
+        return 0.0 * s
+    return s * _quintic_terms(1.5 * q)[2]
+
+
+# --------------------------------------------------------------------------
 # dispatch by integer id (for jitted callers)
 # --------------------------------------------------------------------------
 @njit(cache=True, fastmath=False)
@@ -205,6 +296,8 @@ def w(kid, r, h, dim):
         return cubic_w(r, h, dim)
     elif kid == WENDLAND_C2:
         return wendland_c2_w(r, h, dim)
+    elif kid == QUINTIC_SPLINE:
+        return quintic_w(r, h, dim)
     return np.nan
 
 
@@ -215,6 +308,8 @@ def dwdr(kid, r, h, dim):
         return cubic_dwdr(r, h, dim)
     elif kid == WENDLAND_C2:
         return wendland_c2_dwdr(r, h, dim)
+    elif kid == QUINTIC_SPLINE:
+        return quintic_dwdr(r, h, dim)
     return np.nan
 
 
@@ -225,6 +320,8 @@ def d2wdr2(kid, r, h, dim):
         return cubic_d2wdr2(r, h, dim)
     elif kid == WENDLAND_C2:
         return wendland_c2_d2wdr2(r, h, dim)
+    elif kid == QUINTIC_SPLINE:
+        return quintic_d2wdr2(r, h, dim)
     return np.nan
 
 
@@ -244,7 +341,7 @@ def pair_values(kid, dim, h, x, offsets, nbr, n_query):
     Pairs with r >= 2h give 0.  Entries of ``nbr`` not covered by
     ``offsets[0]..offsets[n_query]`` are left 0.
     """
-    if kid != CUBIC_SPLINE and kid != WENDLAND_C2:
+    if kid != CUBIC_SPLINE and kid != WENDLAND_C2 and kid != QUINTIC_SPLINE:
         raise ValueError("pair_values: unknown kernel id")
     if dim < 1 or dim > 3 or x.shape[1] < dim:
         raise ValueError("pair_values: dim must be 1, 2 or 3 and <= x.shape[1]")
@@ -293,6 +390,8 @@ def pair_wf_into(kid, dim, h, x, offsets, nbr, n_query, wv, fv):
         s = cubic_norm(h, dim)
     elif kid == WENDLAND_C2:
         s = wendland_c2_norm(h, dim)
+    elif kid == QUINTIC_SPLINE:
+        s = quintic_norm(h, dim)
     else:
         raise ValueError("pair_wf: unknown kernel id")
     sd = s * inv_h
@@ -309,7 +408,11 @@ def pair_wf_into(kid, dim, h, x, offsets, nbr, n_query, wv, fv):
                 wv[k] = 0.0
                 fv[k] = 0.0
                 continue
-            if kid == WENDLAND_C2:
+            if kid == QUINTIC_SPLINE:
+                wq, dwq, _ = _quintic_terms(1.5 * q)
+                wv[k] = s * wq
+                dw = 1.5 * sd * dwq
+            elif kid == WENDLAND_C2:
                 t = 1.0 - 0.5 * q
                 if dim == 1:
                     wv[k] = s * t * t * t * (1.5 * q + 1.0)

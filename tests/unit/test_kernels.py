@@ -42,9 +42,10 @@ def radial(kid, dim, h, r, which="w"):
 
 # ---------------------------------------------------------------- registry
 def test_registry():
-    assert set(S.KERNELS) == {"cubic_spline", "wendland_c2"}
+    assert set(S.KERNELS) == {"cubic_spline", "wendland_c2", "quintic_spline"}
     assert S.KERNELS["cubic_spline"].kid == S.CUBIC_SPLINE == 0
     assert S.KERNELS["wendland_c2"].kid == S.WENDLAND_C2 == 1
+    assert S.KERNELS["quintic_spline"].kid == S.QUINTIC_SPLINE == 2
     for name, info in S.KERNELS.items():
         assert info.name == name
         assert info.support == 2.0
@@ -80,6 +81,10 @@ def test_normalisation_constants():
     assert S.wendland_c2_norm(h, 1) == pytest.approx(5.0 / (8.0 * h), rel=1e-15)
     assert S.wendland_c2_norm(h, 2) == pytest.approx(7.0 / (4.0 * math.pi * h**2), rel=1e-15)
     assert S.wendland_c2_norm(h, 3) == pytest.approx(21.0 / (16.0 * math.pi * h**3), rel=1e-15)
+    hm = 2.0 * h / 3.0  # Morris's smoothing length of the quintic (support 3 h_M = 2 h)
+    assert S.quintic_norm(h, 1) == pytest.approx(1.0 / (120.0 * hm), rel=1e-15)
+    assert S.quintic_norm(h, 2) == pytest.approx(7.0 / (478.0 * math.pi * hm**2), rel=1e-15)
+    assert S.quintic_norm(h, 3) == pytest.approx(1.0 / (120.0 * math.pi * hm**3), rel=1e-15)
 
 
 def _reference_w(kid, q, dim, h):
@@ -89,6 +94,11 @@ def _reference_w(kid, q, dim, h):
         sig = {1: 2 / (3 * h), 2: 10 / (7 * np.pi * h**2), 3: 1 / (np.pi * h**3)}[dim]
         f = np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3,
                      np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0))
+    elif kid == S.QUINTIC_SPLINE:
+        hm, s = 2 * h / 3, 1.5 * q
+        sig = {1: 1 / (120 * hm), 2: 7 / (478 * np.pi * hm**2), 3: 1 / (120 * np.pi * hm**3)}[dim]
+        f = (np.clip(3 - s, 0, None) ** 5 - 6 * np.clip(2 - s, 0, None) ** 5
+             + 15 * np.clip(1 - s, 0, None) ** 5)
     else:
         t = np.clip(1 - q / 2, 0, None)
         if dim == 1:
@@ -110,10 +120,12 @@ def test_matches_reference_formula(kid, dim):
 # ---------------------------------------------------------------- normalisation
 @params
 def test_normalisation_radial_quadrature(kid, dim):
-    # W is a polynomial on [0, h] and [h, 2h]: Gauss-Legendre is exact there.
+    # W is a polynomial between the joints (q = 1 for the cubic, q = 2/3, 4/3 for the
+    # quintic): Gauss-Legendre is exact on each piece.
     xg, wg = np.polynomial.legendre.leggauss(16)
     total = 0.0
-    for a, b in ((0.0, H), (H, 2 * H)):
+    joints = [0.0, 2 / 3, 1.0, 4 / 3, 2.0]
+    for a, b in zip(np.multiply(joints[:-1], H), np.multiply(joints[1:], H)):
         r = 0.5 * (b - a) * xg + 0.5 * (a + b)
         jac = {1: 2.0 * np.ones_like(r), 2: 2 * np.pi * r, 3: 4 * np.pi * r**2}[dim]
         total += 0.5 * (b - a) * np.sum(wg * jac * radial(kid, dim, H, r))
@@ -210,7 +222,7 @@ def test_derivatives_finite_differences(kid, dim):
 @params
 def test_continuity_at_joints(kid, dim):
     d = 1e-10
-    for qj in (1.0, 2.0):
+    for qj in (2 / 3, 1.0, 4 / 3, 2.0):
         for which in ("w", "dw", "d2"):
             left = radial(kid, dim, H, [(qj - d) * H], which)[0]
             right = radial(kid, dim, H, [(qj + d) * H], which)[0]
