@@ -57,6 +57,8 @@ def physics_hash(cfg: dict) -> str:
         # earlier version (no such term) restarts where the term is off
         if not itf.get("artificial_stress"):
             itf.pop("artificial_stress", None)
+        if not itf.get("normal_smoothing"):  # (session 16: likewise)
+            itf.pop("normal_smoothing", None)
         sub["interface"] = itf
     return hashlib.sha256(json.dumps(sub, sort_keys=True, default=str).encode()).hexdigest()[:16]
 

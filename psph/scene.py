@@ -40,6 +40,13 @@ INTERFACE_FIELDS = (
 )
 
 
+# Field of the smoothed normal direction (interface.normal_smoothing, csf stress form) only.
+SMOOTHED_NORMAL_FIELDS = (
+    FieldSpec("cs", np.dtype(np.float64), VECTOR, "1/m",
+              "colour gradient with the layer's mean direction (psph/physics/csf.py, Eq. 2')"),
+)
+
+
 # Fields of the diffuse interface (interface.model: diffuse) only.
 DIFFUSE_FIELDS = (
     FieldSpec("C", np.dtype(np.float64), 0, "", "order parameter: +1 interface.liquid, -1 the other phase "
@@ -69,7 +76,7 @@ def model_fields(model: Model) -> tuple:
     if model.viscous_full_factor > 0.0:
         extra = extra + VISCOUS_FULL_FIELDS
     if model.interface == "csf":
-        return INTERFACE_FIELDS + extra
+        return INTERFACE_FIELDS + (SMOOTHED_NORMAL_FIELDS if model.normal_smoothing else ()) + extra
     if model.interface == "diffuse":
         return DIFFUSE_FIELDS + extra
     return extra

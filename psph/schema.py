@@ -276,6 +276,12 @@ SCHEMA = Section(
                                              "negative pressure), so that a background pressure below the "
                                              "interface's tension does not let the interface particles clump "
                                              "(docs/model.md)"),
+                "normal_smoothing": Key("bool", default=False,
+                                        doc="csf stress form: take the capillary stress's direction from the "
+                                            "kernel average of the interface layer's colour gradients (one more "
+                                            "pair pass and halo refresh): the raw gradient's direction scatters "
+                                            "by 7-9 degrees on a lattice, which makes the tension 3-4 % weak "
+                                            "(docs/model.md)"),
                 "relax_time": Key("float", default=5.0, min=0,
                                   doc="diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the "
                                       "equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) "
@@ -455,6 +461,8 @@ def physical_checks(cfg: dict, ctx) -> None:
         if w["velocity"] is None:
             w["velocity"] = [0.0] * dim
     itf = cfg["interface"]
+    if itf["model"] == "none" and itf["normal_smoothing"]:
+        raise ctx.error(("interface", "normal_smoothing"), "acts on the csf stress form; interface.model is 'none'")
     if itf["model"] == "none" and itf["artificial_stress"] > 0.0:
         raise ctx.error(("interface", "artificial_stress"), "acts on an interface's tension; interface.model is "
                                                            "'none' (set model csf or diffuse, or leave it at 0)")
@@ -471,6 +479,9 @@ def physical_checks(cfg: dict, ctx) -> None:
         if itf["form"] not in allowed:
             raise ctx.error(("interface", "form"), f"'{itf['form']}' is not a form of interface.model "
                                                    f"'{itf['model']}' (one of: {', '.join(allowed)})")
+        if itf["normal_smoothing"] and (itf["model"] != "csf" or itf["form"] != "stress"):
+            raise ctx.error(("interface", "normal_smoothing"), f"acts on the csf stress form only; interface is "
+                                                              f"{itf['model']} / {itf['form']}")
         if itf["artificial_stress"] > 0.0 and itf["form"] != "stress":
             raise ctx.error(("interface", "artificial_stress"), f"acts on the stress form's tension only; "
                                                                f"interface.form is '{itf['form']}'")

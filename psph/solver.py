@@ -99,6 +99,7 @@ class Solver:
         self._wbuf = np.empty(0)
         self._rbuf = np.empty(0)
         self.w_dx = float(kernel_w(model.kid, model.dx, model.h, model.dim))  # W at the lattice spacing
+        self.w0 = float(kernel_w(model.kid, 0.0, model.h, model.dim))  # W(0), the self term
         self._fbuf = np.empty(0)
         self._qbuf = np.empty((0, 3, 3))
         self._abuf = np.empty(0)  # pair weights of the sub-cycled Cahn-Hilliard step
@@ -375,10 +376,19 @@ class Solver:
                             m.dim, A["cn"])
         t1 = time.perf_counter()
         self.halo.refresh(P, self.refresh_csf)
-        t2 = time.perf_counter()
+        t_halo = time.perf_counter() - t1
         if m.interface_form == "stress":
+            cn = A["cn"]
+            if m.normal_smoothing:  # Eq. (2'): the stress's direction from the layer's mean gradient
+                npair = self.nbr.shape[0]
+                csf.smooth_normals(n_real, self.offsets, self.nbr, self._wbuf[:npair], A["kind"], A["vol"], cn,
+                                   self.w0, m.dim, A["cs"])
+                t4 = time.perf_counter()
+                self.halo.refresh(P, ["cs"])
+                t_halo += time.perf_counter() - t4
+                cn = A["cs"]
             q = np.empty((P.n, 3, 3))
-            csf.volume_stress(P.n, A["kind"], A["vol"], A["cn"], m.sigma, m.dim, q)
+            csf.volume_stress(P.n, A["kind"], A["vol"], cn, m.sigma, m.dim, q)
             csf.stress_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q, m.dim, a)
             if m.artificial_stress > 0.0:
                 self._artificial_stress(P, f, A["cn"], m.sigma, True, a)
@@ -388,9 +398,8 @@ class Solver:
                                 m.sigma, csf.NORMAL_EPS / m.h, m.dim, a, kappa)
         fl_r = A["kind"][:n_real] == 0
         amax2 = float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
-        t3 = time.perf_counter()
-        self.timers.add("csf", (t1 - t0) + (t3 - t2))
-        self.timers.add("halo", t2 - t1)
+        self.timers.add("csf", time.perf_counter() - t0 - t_halo)
+        self.timers.add("halo", t_halo)
         return amax2
 
     def _artificial_stress(self, P: Particles, f: np.ndarray, grad: np.ndarray, coef: float, per_length: bool,

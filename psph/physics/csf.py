@@ -31,6 +31,23 @@ Pass 2, one of two forms (``interface.form``):
 
 V_j^2 Pi_j is formed once per particle, real and ghost (volume_stress, from
 the refreshed n), then (3) is one pair loop.
+
+Smoothed normal direction (``interface.normal_smoothing``, stress form): on
+particles the colour is a staircase, and the direction of (1) scatters about
+the interface normal by 7-9 degrees rms on a lattice (whatever the
+resolution: it is the staircase seen through one kernel support).  The
+anisotropic part n n of (2) then carries only <cos 2 eps> ~ 0.96-0.97 of
+the tension, which makes the Laplace jump and the restoring force of a
+deformed drop 3-4 % weak.  With the option, (2) takes its direction from the
+kernel average of the gradients of the layer,
+
+    s_i = V_i n_i W(0) + sum_j V_j n_j W_ij    (j with n_j != 0)
+    Pi_i = sigma |n_i| (I / d - s^_i s^_i),    s^ = s / |s|               (2')
+
+(magnitude from (1), direction from s; smooth_normals), which halves the
+scatter and restores the factor to within 0.5 % (docs/validation.md).  It
+needs one more pair pass over the layer and one more halo refresh (of the
+field "cs"); (3) stays antisymmetric in i, j.
 (3) is antisymmetric in i, j: total momentum is conserved to round-off.  The
 traceless (I/d) form differs from sigma (|n| I - n n / |n|) by an isotropic
 part, which only shifts the pressure inside the interface layer: down by about
@@ -98,6 +115,44 @@ def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
             n_out[i, 1] = a1 * inv
         if dim > 2:
             n_out[i, 2] = a2 * inv
+
+
+@njit(cache=True, fastmath=False)
+def smooth_normals(n_query, offsets, nbr, w, kind, vol, cn, w0, dim, s_out):
+    """Eq. (2'): s_out[i] = |n_i| s_i / |s_i| for fluid i < n_query with n_i != 0 (else 0);
+    cn current on ghosts, w the pairs' kernel values, w0 = W(0)."""
+    for i in range(n_query):
+        for d in range(dim):
+            s_out[i, d] = 0.0
+        if kind[i] != 0:
+            continue
+        ni = 0.0
+        for d in range(dim):
+            ni += cn[i, d] * cn[i, d]
+        if ni == 0.0:
+            continue
+        s0 = vol[i] * w0 * cn[i, 0]
+        s1 = vol[i] * w0 * cn[i, 1] if dim > 1 else 0.0
+        s2 = vol[i] * w0 * cn[i, 2] if dim > 2 else 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] != 0 or w[k] == 0.0:
+                continue
+            vw = vol[j] * w[k]
+            s0 += vw * cn[j, 0]
+            if dim > 1:
+                s1 += vw * cn[j, 1]
+            if dim > 2:
+                s2 += vw * cn[j, 2]
+        ss = s0 * s0 + s1 * s1 + s2 * s2
+        if ss == 0.0:
+            continue
+        g = math.sqrt(ni / ss)
+        s_out[i, 0] = g * s0
+        if dim > 1:
+            s_out[i, 1] = g * s1
+        if dim > 2:
+            s_out[i, 2] = g * s2
 
 
 @njit(cache=True, fastmath=False)

@@ -45,7 +45,9 @@ def exact_stiffness(R: float, sigma: float, dim: int) -> float:
     return 3.0 * math.pi * sigma * R if dim == 2 else 64.0 * math.pi * sigma * R * R / 15.0
 
 
-def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side: float):
+def _capillary_acceleration(N: int, d: float, opts: dict, dim: int, R: float, side: float):
+    """The drop r = R (1 + d f) on the lattice at rest: (simulation, fluid mask, accelerations),
+    the accelerations being the capillary force's alone (module docstring)."""
     from ..config import validate
     from ..parallel.comm import serial
     from ..simulation import Simulation
@@ -57,7 +59,7 @@ def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side:
                           None, dim=dim, side=side, centred=True)
     unused = unused_options(o)
     if unused:  # (a typo would otherwise measure the default silently)
-        raise ValueError(f"mode2_stiffness: option(s) {', '.join(unused)} not used (it reads: "
+        raise ValueError(f"capillary measure: option(s) {', '.join(unused)} not used (it reads: "
                          f"{', '.join(sorted(o.read))})")
     sim = Simulation(validate(cfg), serial())
     sim._begin_step()
@@ -66,6 +68,13 @@ def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side:
     diffuse = sim.model.interface == "diffuse"
     sim.solver.evaluate(P, a, np.zeros(P.n_real), np.zeros(P.n_real) if diffuse else None)
     fl = P.real("kind") == 0
+    return sim, fl, a
+
+
+def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side: float):
+    sim, fl, a = _capillary_acceleration(N, d, opts, dim, R, side)
+    P = sim.P
+    diffuse = sim.model.interface == "diffuse"
     x, m, V = P.real("x")[fl], P.real("m")[fl], P.real("vol")[fl]
     u = np.zeros_like(x)
     u[:, 0], u[:, 1] = x[:, 0], -x[:, 1]
@@ -77,6 +86,26 @@ def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side:
     q = x[:, 0] ** 2 - x[:, 1] ** 2
     norm = math.pi * R ** 4 if dim == 2 else 16.0 * math.pi * R ** 5 / 15.0
     return Q, float((frac * V * q).sum() / norm), sim.model.sigma
+
+
+def laplace_integral(N: int, opts: dict | None = None, dim: int = 2) -> dict:
+    """The isotropic part: the capillary force's radial integral across the interface of the
+    round lattice drop at rest, J = int_{R/2}^{3R/2} f_r dr = sum_i m_i a_r,i / (2 pi r_i)
+    (3D: / (4 pi r_i^2)), against the sharp interface's (d - 1) sigma / R.  At rest the
+    pressure jump balances J, so `laplace_ratio` = J / ((d - 1) sigma / R) is the jump the
+    force asks for, before the arrangement or the background pressure take a part of it
+    (the Laplace cases' error is this plus what the run adds)."""
+    opts = dict(opts or {})
+    R, side = tp.OSC_R, (1.0 if dim == 2 else 0.8)
+    sim, fl, a = _capillary_acceleration(N, 0.0, opts, dim, R, side)
+    x, m = sim.P.real("x")[fl], sim.P.real("m")[fl]
+    r = np.sqrt((x ** 2).sum(axis=1))
+    band = (r > 0.5 * R) & (r < 1.5 * R)
+    a_r = (a[fl][band] * x[band]).sum(axis=1) / r[band]
+    shell = 2.0 * math.pi * r[band] if dim == 2 else 4.0 * math.pi * r[band] ** 2
+    J = -float((m[band] * a_r / shell).sum())  # (the force points into the drop)
+    ref = (dim - 1) * sim.model.sigma / R
+    return {"laplace_ratio": J / ref, "J": J, "reference": ref, "N": N, "dim": dim, "options": opts}
 
 
 def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2,

@@ -77,6 +77,8 @@ def _interface(opts, sigma, dx):
         itf["form"] = opts.get("form", "stress")
     if "artificial_stress" in opts:
         itf["artificial_stress"] = float(opts["artificial_stress"])
+    if "normal_smoothing" in opts:
+        itf["normal_smoothing"] = _flag(opts["normal_smoothing"])
     return itf
 
 

@@ -36,6 +36,9 @@ def _run(comm: Comm, form: str, extra: dict | None = None) -> dict:
     ("curvature", None),
     # the artificial stress reads p and the normal on ghosts (p_b low enough that it acts)
     ("stress", {"artificial_stress": 0.3, "pb_factor": 0.25}),
+    # the smoothed normal reads the colour gradient on ghosts, and its own result ("cs") is
+    # refreshed before the stress reads it there (quintic kernel, as the cases use it with)
+    ("stress", {"normal_smoothing": 1, "kernel": "quintic_spline", "h_factor": 1.725}),
 ])
 def test_csf_same_state_on_any_rank_count(form, extra):
     world = Comm(MPI.COMM_WORLD)

@@ -173,3 +173,24 @@ def test_the_artificial_stress_key_keeps_earlier_checkpoints_restartable():
     assert physics_hash(cfg) == physics_hash(old)
     on = load(root / "configs" / "bubble.yaml", overrides=["interface.artificial_stress=0.3"])
     assert physics_hash(on) != physics_hash(old)
+
+
+def test_the_normal_smoothing_key_keeps_earlier_checkpoints_restartable_and_is_refused_where_it_does_not_act():
+    """interface.normal_smoothing (session 16) enters the physics hash only when on; it acts
+    on the csf stress form only, and says so elsewhere."""
+    import copy
+
+    from psph.config import ConfigError, load
+    from psph.run import physics_hash
+
+    root = __import__("pathlib").Path(__file__).resolve().parents[2]
+    cfg = load(root / "configs" / "shear_drop.yaml")
+    assert cfg["interface"]["model"] == "csf" and cfg["interface"]["form"] == "stress"
+    old = copy.deepcopy(cfg)
+    del old["interface"]["normal_smoothing"]
+    assert physics_hash(cfg) == physics_hash(old)
+    on = load(root / "configs" / "shear_drop.yaml", overrides=["interface.normal_smoothing=true"])
+    assert physics_hash(on) != physics_hash(old)
+    for over in (["interface.form=curvature"], ["interface.model=diffuse"]):
+        with pytest.raises(ConfigError, match="normal_smoothing"):
+            load(root / "configs" / "shear_drop.yaml", overrides=over + ["interface.normal_smoothing=true"])

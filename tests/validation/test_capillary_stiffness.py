@@ -57,3 +57,33 @@ def test_csf_stress_form_restores_a_3d_deformation():
 def test_an_option_the_measure_does_not_read_is_refused():
     with pytest.raises(ValueError, match="widht"):
         mode2_stiffness(8, {"model": "csf", "widht": "2"})
+
+
+# ---------------------------------------------------------------- the isotropic part, and the smoothed normal
+QUINTIC = {"model": "csf", "kernel": "quintic_spline", "h_factor": 1.725}
+
+
+def test_the_raw_colour_gradient_makes_the_laplace_jump_weak_and_the_smoothed_normal_restores_it():
+    # the radial integral of the capillary force across the round lattice drop, against
+    # sigma / R: the raw gradient's direction scatters by ~9 degrees on the lattice, and
+    # n n carries <cos 2 eps> of the tension (measured 0.962 at N = 40); the kernel average
+    # of the layer's gradients gives the stress its direction (measured 0.994)
+    from psph.validate.stiffness import laplace_integral
+
+    raw = laplace_integral(40, QUINTIC)["laplace_ratio"]
+    smooth = laplace_integral(40, {**QUINTIC, "normal_smoothing": "1"})["laplace_ratio"]
+    assert raw < 0.98, raw
+    assert abs(smooth - 1.0) < 0.01, smooth
+
+
+def test_the_smoothed_normal_keeps_the_stress_form_momentum_conserving_and_stiffer():
+    import numpy as np
+
+    from psph.validate import stiffness as st
+
+    sim, fl, a = st._capillary_acceleration(20, 0.05, {**QUINTIC, "normal_smoothing": "1"}, 2, 0.2, 1.0)
+    m = sim.P.real("m")[fl]
+    assert np.abs((m[:, None] * a[fl]).sum(axis=0)).max() < 1e-12 * np.abs(m[:, None] * a[fl]).sum()
+    raw = mode2_stiffness(40, QUINTIC)["stiffness_ratio"]
+    smooth = mode2_stiffness(40, {**QUINTIC, "normal_smoothing": "1"})["stiffness_ratio"]
+    assert smooth > raw + 0.01, (raw, smooth)  # measured 0.935 -> 0.965
