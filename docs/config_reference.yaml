@@ -11,7 +11,7 @@ domain:   # the box; wall layers are added outside it
 resolution:   # spatial resolution
   dx:   # [required] [m] initial particle spacing (> 0)
   h_factor: 1.3   # [-] smoothing length h = h_factor * dx (> 0)
-  kernel: cubic_spline   # [-] smoothing kernel (support 2h); see docs/model.md for the accuracy of each h_factor (one of: cubic_spline, wendland_c2)
+  kernel: cubic_spline   # [-] smoothing kernel (support 2h); see docs/model.md for the accuracy of each h_factor (one of: cubic_spline, wendland_c2, quintic_spline)
 phases:   # fluid phases by name (a mapping: name -> entry)
   <name>:
     rho0:   # [required] [kg/m^3] reference density (> 0)
@@ -40,6 +40,7 @@ interface:   # two-phase interface (psph/physics/csf.py, psph/physics/diffuse.py
   laplacian: brookshaw   # [-] diffuse: SPH Laplacian of C and phi. brookshaw: first-derivative form (Brookshaw 1985 / Morris 1997); second_derivative: kernel Laplacian W'' + (d-1) W'/r, the paper's Eq. 15/17 (one of: brookshaw, second_derivative)
   contact_angle: 90.0   # [deg] diffuse: static contact angle at walls, measured through the liquid (wetting condition, Eq. 23; k_w = cos theta) (>= 0; <= 180)
   artificial_stress: 0.0   # [-] stress forms: Monaghan's artificial stress coefficient epsilon (0: off; 0.3 is Monaghan's value): a short-range repulsion f^4 between close particles, isotropic, of epsilon times the tensile part of the total stress (the interface's tangential tension above the pressure, or a negative pressure), so that a background pressure below the interface's tension does not let the interface particles clump (docs/model.md) (>= 0)
+  normal_smoothing: false   # [-] csf stress form: take the capillary stress's direction from the kernel average of the interface layer's colour gradients (one more pair pass and halo refresh): the raw gradient's direction scatters by 7-9 degrees on a lattice, which makes the tension 3-4 % weak (docs/model.md)
   relax_time: 5.0   # [-] diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) for this many interface times eps^2 / (M beta); 0: start sharp (>= 0)
 body_force: null   # [m/s^2] body force per unit mass, gravity included (default 0) (may be null)
 fluid:   # fluid regions, filled on the lattice in order (a later block does not overwrite) (a list of entries)

@@ -55,7 +55,7 @@ def _capillary_acceleration(N: int, d: float, opts: dict, dim: int, R: float, si
     from .cases import Options, unused_options
 
     o = Options(opts)
-    cfg = tp._drop_config("capillary_stiffness", N, o, _shape(R, d, dim), 2.0 * R / N, 0.01, 1.5, 0.1,
+    cfg = tp._drop_config("capillary_stiffness", N, o, _shape(R, d, dim), 2.0 * R / N, 0.01, 0.1,
                           None, dim=dim, side=side, centred=True)
     unused = unused_options(o)
     if unused:  # (a typo would otherwise measure the default silently)

@@ -6,8 +6,7 @@ diffuse the Cahn-Hilliard DI-SPH (psph/physics/diffuse.py).
 
 static_drop (2D) / static_drop_3d: a drop of radius R = 0.25 at rest in the
 centre of a periodic box (side 1 in 2D, 0.75 in 3D; VALIDATION.md, "Two
-phase, surface tension"): rho = 1 in both phases, nu = 0.05, sigma = 1,
-c0 = 20, h = 1.5 dx, so the Laplace jump is dp = sigma / R = 4 (2D) and
+phase, surface tension"): rho = 1 in both phases, nu = 0.05, sigma = 1, so the Laplace jump is dp = sigma / R = 4 (2D) and
 2 sigma / R = 8 (3D); the capillary number of the spurious currents is
 Ca_s = mu max|u| / sigma.  The resolution N is the number of particles across
 the drop diameter (dx = 2R / N).  Pressure starts at 0 everywhere: the jump is
@@ -15,7 +14,16 @@ built by the capillary force.
 
 square_drop: a square of side 0.3 relaxes to a circle of the same area,
 R = 0.3 / sqrt(pi) = 0.1693, dp = sigma / R = 5.91 (VALIDATION.md): nu = 0.2,
-h = 1.3 dx, N particles across the square's side (N = 24: dx = 0.0125).
+N particles across the square's side (N = 24: dx = 0.0125).
+
+Numerics of every case (session 16; docs/validation.md "Session 16"): the quintic
+spline at h = 1.725 dx (2D) / 1.8 dx (3D), where the particle lattice under the
+background pressure has almost no shear modulus (docs/model.md, "Kernels"); the
+background pressure p_b = sigma / h (CSF departure 4); the sound speed
+c0 = max(20, sqrt(30 sigma / (rho h))), so that the interface layer's pressure dip
+(~0.3 sigma / h) compresses it by at most ~1 % (at c0 = 20 the square drop's jump
+came out 4.3 / 2.3 / 1.2 % low at c0 = 10 / 20 / 40, N = 24; halving the step at
+c0 = 20 changed nothing).
 
 oscillating_drop (2D): the velocity-started drop of Morris (2000): R = 0.2,
 rho = 1, sigma = 1, u = V0 (x/r0)(1 - y^2/(r0 r)) e^{-r/r0},
@@ -35,10 +43,12 @@ period_error_viscous; psph/validate/viscous_modes.py): at nu = 0.01 the physical
 8.8 % (2D) / 9.9 % (3D) longer than Lamb's.
 
 Options: model (csf | diffuse), form (csf: stress | curvature; diffuse:
-stress | potential), kernel, h_factor, end, background_pressure (default
-pb_factor sigma / h, pb_factor = 1), sound_speed, init_pressure (start with
+stress | potential), kernel, h_factor (the cases of sessions 1-15: kernel=cubic_spline,
+h_factor 1.5, square drop 1.3, sound_speed=20), end, background_pressure (default
+pb_factor sigma / h, pb_factor = 1), sound_speed, cfl, normal_smoothing (csf stress
+form: interface.normal_smoothing), init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
-units of dx, default h / dx), mobility, laplacian (brookshaw | second_derivative),
+units of dx, default 1.5), mobility, laplacian (brookshaw | second_derivative),
 relax_time; artificial_stress (Monaghan's epsilon, stress forms: interface.artificial_stress);
 nu (static drops: the kinematic viscosity of both fluids, default 0.05); shifting (the particle-shifting coefficient, 0: off), shift_tangential
 (0: shift across the interface too; default: tangential next to it), shift_velocity
@@ -53,7 +63,7 @@ import math
 
 import numpy as np
 
-from .cases import Case, _flag, with_defaults
+from .cases import Case, _flag
 
 # Background pressure (eos.background_pressure) of all cases, p_b = PB_FACTOR sigma / h:
 # the traceless capillary stress lowers p by about sigma |n| / 2, |n| ~ 1 / h, inside
@@ -61,6 +71,13 @@ from .cases import Case, _flag, with_defaults
 # clumping) and grows with the resolution like that dip.  See docs/model.md.
 PB_FACTOR = 1.0
 DEFAULT_MODEL = "csf"
+# Kernel and h / dx of every case (session 16): the quintic where its lattice shear moduli
+# under p_b are smallest (scripts/lattice_shear_moduli.py: 2D 1.725, 3D 1.8).
+KERNEL, H_FACTOR = "quintic_spline", {2: 1.725, 3: 1.8}
+# Sound speed floor from the interface layer: c0^2 >= C0_LAYER sigma / (rho h) keeps the
+# layer's pressure dip (~0.3 sigma / h) within ~1 % of rho c0^2 (module docstring).
+C0_MIN, C0_LAYER = 20.0, 30.0
+DI_WIDTH = 1.5  # the diffuse interface's eps / dx (see _interface)
 
 
 def _interface(opts, sigma, dx):
@@ -68,8 +85,10 @@ def _interface(opts, sigma, dx):
     itf = {"model": model, "sigma": sigma, "liquid": "drop"}
     if model == "diffuse":
         itf["form"] = opts.get("form", "stress")
-        if "width" in opts:  # in units of dx (default: the model's, eps = h)
-            itf["width"] = float(opts["width"]) * dx
+        # in units of dx; default DI_WIDTH dx, the eps = h of sessions 1-15 (h = 1.5 dx):
+        # the quintic's h = 1.725 dx would widen the profile, which the coarse drops
+        # cannot afford (eps / R), and the kernel still resolves 1.5 dx
+        itf["width"] = float(opts.get("width", DI_WIDTH)) * dx
         for key in ("mobility", "mobility_rule", "laplacian", "relax_time"):
             if key in opts:
                 itf[key] = opts[key]
@@ -82,21 +101,22 @@ def _interface(opts, sigma, dx):
     return itf
 
 
-def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, side=1.0, centred=False,
+def _drop_config(name, N, opts, drop_shape, dx, nu, end, dp, dim=2, side=1.0, centred=False,
                  drop_velocity=None, ambient_velocity=None):
     rho, sigma = 1.0, 1.0
     p_drop = float(dp) if opts.get("init_pressure", False) else None
-    h = float(opts.get("h_factor", h_factor)) * dx
+    h_factor = float(opts.get("h_factor", H_FACTOR[dim]))
+    h = h_factor * dx
     pb = float(opts.get("background_pressure", float(opts.get("pb_factor", PB_FACTOR)) * sigma / h))
+    c0 = float(opts.get("sound_speed", max(C0_MIN, math.sqrt(C0_LAYER * sigma / (rho * h)))))
     lo = -0.5 * side if centred else 0.0
     return {
         "name": name,
         "dim": dim,
         "domain": {"lo": [lo] * dim, "hi": [lo + side] * dim, "periodic": [True] * dim},
-        "resolution": {"dx": dx, "h_factor": float(opts.get("h_factor", h_factor)),
-                       "kernel": opts.get("kernel", "cubic_spline")},
+        "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", KERNEL)},
         "phases": {"ambient": {"rho0": rho, "mu": nu * rho}, "drop": {"rho0": rho, "mu": nu * rho}},
-        "eos": {"sound_speed": float(opts.get("sound_speed", 20.0)),
+        "eos": {"sound_speed": c0,
                 "background_pressure": pb,
                 **({"transport_velocity": True} if _flag(opts.get("tvf", False)) else {})},
         "interface": _interface(opts, sigma, dx),
@@ -111,6 +131,7 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, si
            if float(opts.get("shifting", 0)) > 0 else {}),
         **({"viscosity": {"form": opts["viscous_form"]}} if "viscous_form" in opts else {}),
         "time": {"end": float(opts.get("end", end)),
+                 **({"cfl": float(opts["cfl"])} if "cfl" in opts else {}),
                  **({"cahn_hilliard": opts["cahn_hilliard"]} if "cahn_hilliard" in opts else {})},
     }
 
@@ -118,21 +139,21 @@ def _drop_config(name, N, opts, drop_shape, dx, nu, h_factor, end, dp, dim=2, si
 def _static_build(N, opts):
     R = 0.25
     return _drop_config("static_drop", N, opts, {"circle": {"center": [0.5, 0.5], "radius": R}},
-                        2.0 * R / N, float(opts.get("nu", 0.05)), 1.5, 1.0, 1.0 / R)
+                        2.0 * R / N, float(opts.get("nu", 0.05)), 1.0, 1.0 / R)
 
 
 def _static3d_build(N, opts):
     R, side = 0.25, 0.75
     c = 0.5 * side
     return _drop_config("static_drop_3d", N, opts, {"sphere": {"center": [c, c, c], "radius": R}},
-                        2.0 * R / N, float(opts.get("nu", 0.05)), 1.5, 0.5, 2.0 / R, dim=3, side=side)
+                        2.0 * R / N, float(opts.get("nu", 0.05)), 0.5, 2.0 / R, dim=3, side=side)
 
 
 def _square_build(N, opts):
     side = 0.3
     lo, hi = 0.5 - side / 2, 0.5 + side / 2
     return _drop_config("square_drop", N, opts, {"box": {"lo": [lo, lo], "hi": [hi, hi]}},
-                        side / N, 0.2, 1.3, 1.0, math.sqrt(math.pi) / side)
+                        side / N, 0.2, 1.0, math.sqrt(math.pi) / side)
 
 
 OSC_R = 0.2
@@ -146,26 +167,23 @@ def _osc_period_3d(R=OSC_R, sigma=1.0, rho_d=1.0, rho_o=1.0, n=2):
     return 2 * math.pi / math.sqrt(n * (n - 1) * (n + 1) * (n + 2) * sigma / (R ** 3 * ((n + 1) * rho_d + n * rho_o)))
 
 
-# Oscillating drop defaults (the period is compared with Lamb's inviscid value): at
-# Morris's nu = 0.05 the n = 2 mode is damped at about 0.4 of its frequency and viscosity
-# lengthens the period by ~10 % (a boundary-layer correction of order sqrt(nu / omega) / R),
-# so no correct code meets 3 % of Lamb there; nu = 0.01 keeps that near 1 %.  The start is
-# the pure n = 2 potential flow (as in 3D) with a deformation rate of 0.1 omega R: Morris's
+# Oscillating drop defaults: nu = 0.01 (at Morris's 0.05 the mode is damped at ~0.4 of its
+# frequency); there the physical period is still 8.8 % (2D) / 9.9 % (3D) longer than
+# Lamb's inviscid one, so the cases report both (period_error: Lamb's, the issue's metric;
+# period_error_viscous: the exact viscous mode's, psph/validate/viscous_modes.py).  The
+# start is the pure n = 2 potential flow with a deformation rate of 0.1 omega R: Morris's
 # field (start=morris) is concentrated in the drop's core (r0 = R / 4), its first
 # half-cycle is a transient 25-30 % longer than Lamb's period in both models, and the
-# later cycles are small against the particle noise.  The background pressure damps
-# the mode, and p_b = sigma / h grows with the resolution: at N = 40 neither model
-# crosses zero with it (damping 20-30 / s), with p_b held at its N = 20 value
-# (0.5 sigma / h at N = 40) both oscillate (7-8 / s).  So p_b = sigma / h up to
-# N = OSC_PB_N, then held (OSC_PB_N / N sigma / h).  Much lower is not safe: 0.25 sigma/h
-# lets the static drop clump (CSF, N = 20: spurious Ca 2e-2, Laplace error 10 %).
-OSC_NU, OSC_AMP, OSC_PB, OSC_PB_N = 0.01, 0.1, PB_FACTOR, 20
+# later cycles are small against the particle noise.  p_b = sigma / h as in every case:
+# with the cubic spline of sessions 1-15 p_b stiffened and damped the mode (N = 40: 14 %
+# fast, damping 7.3 / s against 1.8 / s), and was held at its N = 20 value above N = 20;
+# with the quintic it does neither (docs/validation.md, "Session 16").
+OSC_NU, OSC_AMP = 0.01, 0.1
 
 
 def _osc_build(N, opts):
     """2D drop started with the n = 2 potential flow (default), or Morris's (2000)
     velocity field (start=morris: the same field inside and outside)."""
-    opts = with_defaults(opts, pb_factor=OSC_PB * min(1.0, OSC_PB_N / N))
     nu = float(opts.get("nu", OSC_NU))
     if opts.get("start", "potential") == "morris":
         V0, r0 = float(opts.get("V0", 10.0)), 0.05
@@ -187,7 +205,7 @@ def _osc_build(N, opts):
         outside = [f"{B} * (2 * x / {rr}**4 - 4 * {q} * x / {rr}**6)",
                    f"{B} * (-2 * y / {rr}**4 - 4 * {q} * y / {rr}**6)"]
     return _drop_config("oscillating_drop", N, opts, {"circle": {"center": [0.0, 0.0], "radius": OSC_R}},
-                        2.0 * OSC_R / N, nu, 1.5, 3.0 * _osc_period_2d(), None, centred=True,
+                        2.0 * OSC_R / N, nu, 3.0 * _osc_period_2d(), None, centred=True,
                         drop_velocity=inside, ambient_velocity=outside)
 
 
@@ -199,7 +217,6 @@ def _osc3d_build(N, opts):
     with B = -(2/3) A R^5 (continuous normal velocity at r = R).  A sets an initial
     deformation rate 2 A R ~ amp omega R (amp = 0.05 by default)."""
     R = OSC_R
-    opts = with_defaults(opts, pb_factor=OSC_PB * min(1.0, OSC_PB_N / N))
     omega = 2 * math.pi / _osc_period_3d()
     A = 0.5 * float(opts.get("amplitude", OSC3D_AMP)) * omega
     B = -2.0 / 3.0 * A * R ** 5
@@ -210,7 +227,7 @@ def _osc3d_build(N, opts):
                f"{B} * (-2 * y / {rr}**5 - 5 * {q} * y / {rr}**7)",
                f"{B} * (-5 * {q} * z / {rr}**7)"]
     return _drop_config("oscillating_drop_3d", N, opts, {"sphere": {"center": [0.0, 0.0, 0.0], "radius": R}},
-                        2.0 * R / N, float(opts.get("nu", OSC_NU)), 1.5, 2.0 * _osc_period_3d(), None, dim=3,
+                        2.0 * R / N, float(opts.get("nu", OSC_NU)), 2.0 * _osc_period_3d(), None, dim=3,
                         side=0.8, centred=True,
                         drop_velocity=inside, ambient_velocity=outside)
 

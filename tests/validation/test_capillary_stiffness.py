@@ -36,22 +36,24 @@ def test_the_exact_stiffness_is_the_surface_energy_of_a_degree_two_deformation()
 
 def test_csf_stress_form_restores_a_2d_deformation_with_about_sigmas_stiffness():
     r = mode2_stiffness(20, {"model": "csf"})
-    assert 0.88 < r["stiffness_ratio"] < 1.02, r  # measured 0.953 (N = 40: 0.950)
+    # measured with the cases' quintic at 1.725 dx: 0.943 (N = 40: 0.935); the cubic spline
+    # at 1.5 dx of sessions 1-15: 0.953 (0.950)
+    assert 0.88 < r["stiffness_ratio"] < 1.02, r
 
 
 def test_csf_curvature_form_gives_the_sharp_stiffness_which_checks_the_measure():
     r = mode2_stiffness(20, {"model": "csf", "form": "curvature"})
-    assert 0.95 < r["stiffness_ratio"] < 1.10, r  # measured 1.029 (N = 40: 1.045)
+    assert 0.95 < r["stiffness_ratio"] < 1.10, r  # measured 1.014 (cubic at 1.5 dx: 1.029)
 
 
 def test_diffuse_stress_form_restores_a_2d_deformation():
     r = mode2_stiffness(20, {"model": "diffuse"})
-    assert 0.80 < r["stiffness_ratio"] < 1.0, r  # measured 0.876 (N = 40: 0.937)
+    assert 0.80 < r["stiffness_ratio"] < 1.0, r  # measured 0.879, eps = 1.5 dx (cubic: 0.876)
 
 
 def test_csf_stress_form_restores_a_3d_deformation():
     r = mode2_stiffness(10, {"model": "csf"}, dim=3)
-    assert 0.82 < r["stiffness_ratio"] < 1.02, r  # measured 0.900 (N = 20: 0.969)
+    assert 0.82 < r["stiffness_ratio"] < 1.02, r  # measured 0.884, quintic 1.8 dx (cubic 1.5 dx: 0.900)
 
 
 def test_an_option_the_measure_does_not_read_is_refused():

@@ -122,3 +122,22 @@ def test_config_errors(change, key):
     with pytest.raises(ConfigError) as e:
         validate(raw)
     assert key in str(e.value)
+
+
+def test_the_cases_quintic_kernel_lets_the_oscillating_drop_ring_at_the_physical_rate(comm):
+    """The cases' quintic spline at h = 1.725 dx (session 16): under the background pressure
+    the cubic spline's particle lattice is an elastic solid (docs/model.md, "Kernels"), which
+    damps the n = 2 mode several times faster than viscosity does (and at N = 40 made it 14 %
+    fast); with the quintic the damping is the viscous normal mode's (1.81 / s at nu = 0.01,
+    psph/validate/viscous_modes.py).  Measured at N = 20, p_b = sigma / h: quintic (the
+    default, c0 29.5) period +3.7 % against the viscous mode, damping 1.84 / s; cubic spline
+    at 1.5 dx, c0 = 20 (sessions 1-15): +4.7 %, damping 5.9 / s."""
+    quintic = run_case("oscillating_drop", 20, comm, {})["metrics"]
+    cubic = run_case("oscillating_drop", 20, comm,
+                     {"kernel": "cubic_spline", "h_factor": 1.5, "sound_speed": 20.0})["metrics"]
+    physical = quintic["damping_rate_viscous"]
+    assert physical == pytest.approx(1.807, rel=0.01)
+    assert quintic["fit_residual"] < 0.05, quintic
+    assert abs(quintic["damping_rate_fit"] / physical - 1.0) < 0.3, quintic
+    assert abs(quintic["period_signed_error_viscous"]) < 0.06, quintic
+    assert cubic["damping_rate_fit"] > 2.0 * physical, cubic

@@ -20,6 +20,10 @@ from psph.physics import diffuse
 from psph.simulation import Simulation
 from psph.validate.cases import CASES, run_case
 
+# The numerics of the two-phase cases in sessions 1-15 (cubic spline, h = 1.5 dx, c0 = 20,
+# eps = h), with which the N = 16 figures quoted in these tests were measured.
+CUBIC = {"kernel": "cubic_spline", "h_factor": 1.5, "sound_speed": 20.0, "width": 1.5}
+
 
 @pytest.fixture(scope="module")
 def comm():
@@ -199,7 +203,9 @@ def test_potential_force_vanishes_for_uniform_phi():
 # ----------------------------------------------------------------------------- drop at CI size
 @pytest.fixture(scope="module")
 def drop(comm):
-    return run_case("static_drop", 16, comm, {"model": "diffuse", "end": 0.5})
+    # (the numerics of sessions 1-15, which the figures below were measured with: these
+    # tests pin the model at N = 16; the cases' quintic defaults are in docs/validation.md)
+    return run_case("static_drop", 16, comm, {"model": "diffuse", "end": 0.5, **CUBIC})
 
 
 def test_static_drop_laplace_jump_diffuse(drop):
@@ -385,7 +391,7 @@ def test_oscillating_drop_diffuse_oscillates(comm):
     drop over-damped; full figures at 20 and 40 per diameter in docs/validation.md).
     Measured at N = 16 (eps / R = 0.19): 3 crossings, period +19 % (fit) / +3.8 % (zero
     crossings), damping 8.8 / s, fit residual 0.014; sum C drift 4e-16."""
-    r = run_case("oscillating_drop", 16, comm, {"model": "diffuse", "end": 0.65})
+    r = run_case("oscillating_drop", 16, comm, {"model": "diffuse", "end": 0.65, **CUBIC})
     m = r["metrics"]
     assert m["n_zero_crossings"] >= 3, m
     assert m["fit_residual"] < 0.05, m
