@@ -41,9 +41,10 @@ Why it is here: under a constant (background) pressure the SPH pressure term is
 a pair repulsion 2 p V^2 W(r), and the particle lattice it acts on is an
 elastic solid whose shear moduli are the lattice sum's departure from the
 kernel's integral (which no volume-preserving strain changes).  For the
-quintic those moduli are 10-100 x smaller than for the cubic spline at the
-same support (docs/model.md, "Kernels"), so a background pressure stiffens
-a deformed interface far less.
+quintic at h = 1.725 dx (2D) / 1.8 dx (3D) those moduli are 20-1000 x smaller
+than the cubic spline's at 1.5 dx (scripts/lattice_shear_moduli.py;
+docs/model.md, "Kernels"), so a background pressure stiffens a deformed
+interface far less.
 
 The radial argument ``r`` is a distance (r >= 0); ``W`` uses ``|r|`` so it is
 even in ``r``.  Vector gradients follow from ``grad_i W_ij = (dW/dr)(r_ij)
