@@ -58,6 +58,8 @@ def main():
     ap.add_argument("--h", type=float, nargs="+", default=[1.3, 1.5, 1.65, 1.725, 2.0],
                     help="h / dx values (support 2h for every kernel)")
     a = ap.parse_args()
+    if any(not (0.5 <= h <= 4.0) for h in a.h):
+        ap.error(f"--h takes h / dx between 0.5 and 4 (got {a.h})")
     print(f"{a.dim}D lattice, mu / p_b (pure shear along the axes | at 45 degrees)")
     print(f"{'h/dx':>6s} " + " ".join(f"{name:>26s}" for name in smoothing.KERNELS))
     for h in a.h:

@@ -9,7 +9,9 @@ The in-phase parts -dQ/d delta are stiffnesses, in units of Lamb's K = 3 pi sigm
 
     scripts/in-env python scripts/oscillating_drop_force_split.py N [periods=2] [case options key=value ...]
 
-Measured (session 15, defaults, p_b = 33.3 at both): N = 20: capillary 0.970, p_b +0.214, rest
+Measured (session 15, the cubic spline at 1.5 dx and c0 = 20 of those defaults -- since session 16
+add the arguments kernel=cubic_spline h_factor=1.5 sound_speed=20 (and pb_factor=0.5 at N = 40)
+to reproduce -- p_b = 33.3 at both): N = 20: capillary 0.970, p_b +0.214, rest
 +0.033; N = 40: 0.939, +0.292, +0.015.  Caveat: the budget does not close: the modal inertia
 M_eff (regression of Pm on d delta/dt) comes out 1.64 / 1.46 x the potential flow's, which with
 these stiffnesses would predict periods +16 % / +8.5 % against Lamb's where the fits give
