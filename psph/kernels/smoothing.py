@@ -391,9 +391,11 @@ def pair_wf_into(kid, dim, h, x, offsets, nbr, n_query, wv, fv):
     polynomials are written with clamped brackets max(b - q, 0)^n, which are 0
     beyond each joint and at the support (so r >= 2h gives exactly 0, as the
     piecewise forms do), and W'(r) / r uses max(r, tiny) since W'(0) = 0 for all
-    three.  About 1.4 x faster than branching per pair on the 3D lattice,
-    where ~30 % of the listed pairs (the skin) lie beyond the support and
-    the branches mispredict."""
+    three.  Each loop keeps the operation order of the branching pass it
+    replaced (values identical to the bit).  About 1.25 x faster than
+    branching per pair on the 3D lattice, where ~30 % of the listed pairs (the
+    skin) lie beyond the support and the branches mispredict; no gain in 2D
+    (scripts/bench_kernel_pass.py, docs/benchmarks.md)."""
     if kid == CUBIC_SPLINE:
         _wf_cubic(cubic_norm(h, dim), dim, h, x, offsets, nbr, n_query, wv, fv)
     elif kid == WENDLAND_C2:
@@ -416,7 +418,12 @@ def _pair_r(x, i, j, dim):
 @njit(cache=True, fastmath=False)
 def _wf_cubic(s, dim, h, x, offsets, nbr, n_query, wv, fv):
     # Both pieces computed, one selected (a select, not a jump); the inner piece in its
-    # own polynomial, whose W'/q has no cancellation as q -> 0.
+    # own polynomial, whose W'/q has no cancellation as q -> 0.  Each piece is written
+    # in the operation order of the branching pass it replaced, so the values are the
+    # same to the bit: some cases amplify round-off (the second-derivative Laplacian's
+    # relaxed slab profile: max |C - tanh| 0.137 or 0.212 with a 1e-16 change in W'/r;
+    # the 1000:1 bubble at rest's peak air speed over 20,000 steps), and their tests were
+    # measured on these values.
     inv_h = 1.0 / h
     sd = s * inv_h
     for i in range(n_query):
@@ -425,10 +432,12 @@ def _wf_cubic(s, dim, h, x, offsets, nbr, n_query, wv, fv):
             q = r * inv_h
             u = max(2.0 - q, 0.0)
             inner = q < 1.0
-            wq = (1.0 - 1.5 * q * q + 0.75 * q * q * q) if inner else 0.25 * u * u * u
-            dwq = (-3.0 * q + 2.25 * q * q) if inner else -0.75 * u * u
-            wv[k] = s * wq
-            fv[k] = sd * dwq / max(r, 1e-300)
+            w_in = s * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+            w_out = s * 0.25 * u * u * u
+            dw_in = sd * (-3.0 * q + 2.25 * q * q)
+            dw_out = -0.75 * sd * u * u
+            wv[k] = w_in if inner else w_out
+            fv[k] = (dw_in if inner else dw_out) / max(r, 1e-300)
 
 
 @njit(cache=True, fastmath=False)
