@@ -68,7 +68,9 @@ def test_relaxed_profile_is_the_tanh_of_the_coefficients(comm, laplacian):
     err = float(np.abs(C - exact).max())
     # measured at eps = 2 dx, h = 1.5 dx: max |C - tanh| = 0.018 (brookshaw; 0.029 at
     # eps = 1.5 dx); 0.137 (second_derivative, whose kernel Laplacian W'' + W'/r changes
-    # sign: the discrete equilibrium overshoots to |C| = 1.12; 0.18 at eps = 1.5 dx)
+    # sign: the discrete equilibrium overshoots to |C| = 1.12; 0.18 at eps = 1.5 dx).
+    # The second-derivative figure amplifies round-off: a ~2e-16 change in W'/r
+    # (session 17, reverted to the bit) gave 0.212, so that relaxation has presumably not settled.
     assert err < (0.03 if laplacian == "brookshaw" else 0.2), err
     # sum of C conserved by the relaxation (it only redistributes C)
     n_liq = int((P.real("phase") == m.liquid).sum())

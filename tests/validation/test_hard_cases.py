@@ -23,7 +23,10 @@ def test_air_bubble_at_rest_density_ratio_1000_for_20000_steps(comm):
     Measured at N = 12 (12 particles per bubble diameter): completed, kinetic energy
     at the end 0.09 of its maximum (the start-up transient), max |u| 0.43 m/s in the
     air and 0.13 m/s in the water at the end, sum of C drift 4.8e-16, phase masses
-    exact, Laplace jump 104 Pa against 72 Pa (44 % at this coarse resolution)."""
+    exact, Laplace jump 104 Pa against 72 Pa (44 % at this coarse resolution).
+    The end speed in the air is one realisation of a noisy gas: a ~2e-16 change in the
+    kernel values (session 17, since reverted to the bit) gave 3.18 m/s, over the bound;
+    a late-time statistic would make a steadier guard (docs/benchmarks.md, session 17)."""
     r = run_case("bubble_rest", 12, comm, {"model": "diffuse"})
     m = r["metrics"]
     assert r["steps"] == 20000 and m["completed"]
