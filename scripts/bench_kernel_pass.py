@@ -26,8 +26,8 @@ try:
                          capture_output=True, text=True).stdout
 except subprocess.CalledProcessError as e:
     sys.exit(f"bench_kernel_pass.py: cannot read psph/kernels/smoothing.py at {rev!r}: {e.stderr.strip()}")
-tmp = tempfile.mkdtemp()
-path = os.path.join(tmp, "smoothing_at_rev.py")
+tmp = tempfile.TemporaryDirectory()  # (removed at exit, with the Numba cache it gets)
+path = os.path.join(tmp.name, "smoothing_at_rev.py")
 with open(path, "w") as f:
     f.write(src)
 spec = importlib.util.spec_from_file_location("smoothing_at_rev", path)

@@ -23,8 +23,8 @@ from psph.simulation import Simulation
 from psph.validate import two_phase as tp
 from psph.validate.cases import Options, unused_options
 
-if len(sys.argv) < 2 or not sys.argv[1].isdigit():
-    sys.exit("usage: spurious_currents.py N [case options key=value ...]  (N: particles per diameter)")
+if len(sys.argv) < 2 or not sys.argv[1].isdigit() or int(sys.argv[1]) < 4:
+    sys.exit("usage: spurious_currents.py N [case options key=value ...]  (N >= 4: particles per diameter)")
 N = int(sys.argv[1])
 try:
     opts = Options(kv.split("=", 1) for kv in sys.argv[2:])

@@ -390,8 +390,8 @@ def pair_wf_into(kid, dim, h, x, offsets, nbr, n_query, wv, fv):
     One loop per kernel, each free of data-dependent branches: the piecewise
     polynomials are written with clamped brackets max(b - q, 0)^n, which are 0
     beyond each joint and at the support (so r >= 2h gives exactly 0, as the
-    piecewise forms do), and W'(r) / r uses max(r, tiny) since W'(0) = 0 for all
-    three.  Each loop keeps the operation order of the branching pass it
+    piecewise forms do; the cubic spline computes its two pieces and selects
+    one), and W'(r) / r uses max(r, tiny) since W'(0) = 0 for all three.  Each loop keeps the operation order of the branching pass it
     replaced (values identical to the bit).  About 1.25 x faster than
     branching per pair on the 3D lattice, where ~30 % of the listed pairs (the
     skin) lie beyond the support and the branches mispredict; no gain in 2D
