@@ -30,7 +30,10 @@ try:
     opts = Options(kv.split("=", 1) for kv in sys.argv[2:])
 except ValueError:
     sys.exit("spurious_currents.py: case options are key=value pairs")
-raw = tp.CASES["static_drop"].build(N, opts)
+try:
+    raw = tp.CASES["static_drop"].build(N, opts)
+except ValueError as e:  # (a non-numeric value of a numeric option)
+    sys.exit(f"spurious_currents.py: bad option value: {e}")
 unused = unused_options(opts)
 if unused:
     sys.exit(f"spurious_currents.py: option(s) {', '.join(unused)} not used by static_drop")
