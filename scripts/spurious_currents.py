@@ -37,7 +37,11 @@ except ValueError as e:  # (a non-numeric value of a numeric option)
 unused = unused_options(opts)
 if unused:
     sys.exit(f"spurious_currents.py: option(s) {', '.join(unused)} not used by static_drop")
-sim = Simulation(validate(raw), serial())
+try:
+    cfg = validate(raw)
+except ValueError as e:  # (ConfigError: a value the config schema refuses)
+    sys.exit(f"spurious_currents.py: {e}")
+sim = Simulation(cfg, serial())
 mu, sigma, h = float(sim.model.mu[sim.model.liquid]), sim.model.sigma, sim.model.h
 R = 0.25
 t_end = float(raw["time"]["end"])
