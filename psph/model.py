@@ -73,6 +73,7 @@ class Model:
     ch_subcycled: bool = False  # time.cahn_hilliard: subcycled (Solver.cahn_hilliard_substeps)
     lattice_lambda: float = 0.0  # Gershgorin radius of the SPH Laplacian on the initial lattice (1/m^2)
     relax_time: float = 0.0  # initial relaxation, in interface times eps^2 / (M beta)
+    tension_scale: float = 1.0  # sigma / sigma_h of the Korteweg stress (interface.tension_calibration)
 
     @property
     def c_max(self) -> float:
@@ -103,6 +104,8 @@ class Model:
                f"{' (auto)' if self.mobility_auto else ''}, interface time {self.interface_time:.4g} s, "
                f"{'sub-cycled' if self.ch_subcycled else 'coupled'} time integration, "
                f"contact angle {math.degrees(math.acos(max(-1.0, min(1.0, self.cos_theta)))):g} deg"
+               + (f", Korteweg stress x {self.tension_scale:.4f} (discrete flat-interface tension "
+                  f"{1.0 / self.tension_scale:.4f} sigma)" if self.tension_scale != 1.0 else "")
                if self.interface == "diffuse" else "")
         )
 
@@ -273,6 +276,13 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
         if itf["mobility_rule"] == "capillary":
             t_cap = math.sqrt(rho_mean * eps ** 3 / float(itf["sigma"]))
             M = max(eps * eps / (beta * t_cap), M_acoustic)
+    # The discrete tension of the profile (diffuse.planar_tension_ratio): the Korteweg
+    # stress is scaled so that a flat interface on the lattice carries sigma itself.  The
+    # potential form is left as the paper has it (its jump comes from phi, whose
+    # measurement would need the same factor: not done).
+    scale = 1.0
+    if itf.get("tension_calibration", False) and itf["form"] == "stress":
+        scale = 1.0 / diffuse.planar_tension_ratio(kid, dim, h, dx, eps, form)
     # auto: sub-cycle only where the coupled scheme would shorten the step.
     mode = t["cahn_hilliard"]
     subcycled = mode == "subcycled" or (mode == "auto" and float(M) > M_acoustic * (1.0 + 1e-9))
@@ -280,4 +290,4 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
                 cos_theta=math.cos(math.radians(float(itf["contact_angle"]))),
                 ch_factor=float(t["cahn_hilliard_factor"]), lattice_lambda=lam,
                 ch_subcycled=subcycled,
-                relax_time=float(itf["relax_time"]))
+                relax_time=float(itf["relax_time"]), tension_scale=scale)

@@ -59,6 +59,11 @@ def physics_hash(cfg: dict) -> str:
             itf.pop("artificial_stress", None)
         if not itf.get("normal_smoothing"):  # (session 16: likewise)
             itf.pop("normal_smoothing", None)
+        # interface.tension_calibration (session 18) acts on the diffuse stress form only;
+        # hashed there when on (a diffuse checkpoint of an earlier version, uncorrected,
+        # is refused by the default and restarts with tension_calibration: false)
+        if not (itf.get("tension_calibration") and itf.get("model") == "diffuse" and itf.get("form") == "stress"):
+            itf.pop("tension_calibration", None)
         sub["interface"] = itf
     return hashlib.sha256(json.dumps(sub, sort_keys=True, default=str).encode()).hexdigest()[:16]
 

@@ -282,6 +282,14 @@ SCHEMA = Section(
                                             "pair pass and halo refresh): the raw gradient's direction scatters "
                                             "by 7-9 degrees on a lattice, which makes the tension 3-4 % weak "
                                             "(docs/model.md)"),
+                "tension_calibration": Key("bool", default=True,
+                                           doc="diffuse, stress form: scale the Korteweg stress by sigma / sigma_h, "
+                                               "sigma_h the tension of the discrete flat-interface equilibrium on "
+                                               "the lattice with the SPH gradient and Laplacian (computed once at "
+                                               "start; logged). The SPH operators smooth a profile a few dx wide: "
+                                               "sigma_h / sigma is 0.86 / 0.94 / 0.97 at eps = 1 / 1.5 / 2 dx "
+                                               "(quintic, h = 1.725 dx), 0.76 at the bubble scene's 0.7 dx "
+                                               "(docs/model.md). false: the uncorrected stress of sessions 1-17"),
                 "relax_time": Key("float", default=5.0, min=0,
                                   doc="diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the "
                                       "equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) "

@@ -463,7 +463,8 @@ class Solver:
                 self._qbuf = np.empty((int(P.n * 1.2) + 16, 3, 3))
             q = self._qbuf[:P.n]
             # Korteweg (Eq. 4), walls included with the gradient of their wetting colour
-            csf.volume_stress(P.n, A["kind"], A["vol"], A["gC"], m.kappa, m.dim, q, False, self.has_walls)
+            csf.volume_stress(P.n, A["kind"], A["vol"], A["gC"], m.kappa * m.tension_scale, m.dim, q, False,
+                              self.has_walls)
         else:
             q = self._qbuf[:0]
         out = dC if dC is not None else np.empty(n_real)

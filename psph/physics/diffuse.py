@@ -86,6 +86,82 @@ def coefficients(sigma: float, eps: float) -> tuple[float, float]:
     return s * sigma * eps, s * sigma / eps
 
 
+def planar_tension_ratio(kid: int, dim: int, h: float, dx: float, eps: float, form: int) -> float:
+    """sigma_h / sigma (planar_equilibrium)."""
+    return planar_equilibrium(kid, dim, h, dx, eps, form)[2]
+
+
+def planar_equilibrium(kid: int, dim: int, h: float, dx: float, eps: float, form: int):
+    """(X, C, sigma_h / sigma): the lattice planes' positions X (units of dx, C odd about
+    X = 0), their colour C at the discrete flat-interface equilibrium, and its tension
+    against sigma.  sigma_h / sigma: the tension kappa sum |grad C|^2 dx of the *discrete* planar
+    equilibrium profile, on the scene's lattice (spacing dx) with the SPH gradient and
+    Laplacian of this module, against the sigma that kappa and beta were built from.
+
+    Why: the SPH operators smooth a profile only a few dx wide.  The gradient's smoothing
+    lowers int |grad C|^2; the Laplacian's makes the equilibrium profile a little steeper
+    than tanh, which gives part of it back.  Net (quintic spline, h = 1.725 dx, 2D,
+    Brookshaw): 0.864 / 0.940 / 0.968 at eps = 1 / 1.5 / 2 dx, and the static drop's
+    Laplace jump and deformation stiffness come out low by the same factor
+    (docs/validation.md, "Session 18").  The interface-normal direction hardly matters
+    (lattice axis against diagonal: < 1e-4 at eps >= 1.5 dx, 0.6 % at eps = dx), so the
+    normal is a lattice axis.
+
+    The plane problem is one-dimensional: the lattice's neighbour offsets are summed
+    over the directions along the interface into 1D stencils of the gradient and of the
+    Laplacian, and phi = beta (C^3 - C) - kappa lap C = 0 (equilibrium of a flat
+    interface, C -> +-1 far away) is solved by Newton's method from the tanh profile.
+    Pure numpy, once per run (no MPI)."""
+    from ..kernels.smoothing import KERNELS, dwdr
+
+    support = next(k.support for k in KERNELS.values() if k.kid == kid) * h / dx
+    hh = h / dx  # (lengths in units of dx: the ratio is scale-free)
+    e = eps / dx
+    m = int(math.ceil(support))
+    ax = np.arange(-m, m + 1)
+    grids = np.meshgrid(*([ax] * dim), indexing="ij")
+    offs = np.stack([g.ravel() for g in grids], axis=1).astype(float)
+    r = np.sqrt((offs ** 2).sum(axis=1))
+    keep = (r > 0.0) & (r < support)
+    offs, r = offs[keep], r[keep]
+    eta2 = ETA2_FACTOR * hh * hh
+    fk = np.array([dwdr(kid, ri, hh, dim) / ri for ri in r])
+    lap_w = np.array([_pair_weight(form, kid, ri * ri, fki, hh, dim, eta2) for ri, fki in zip(r, fk)])
+    d = offs[:, 0].astype(np.int64)  # x_i - x_j along the normal, in dx
+    grad_st = np.zeros(2 * m + 1)
+    lap_st = np.zeros(2 * m + 1)
+    np.add.at(grad_st, d + m, fk * offs[:, 0])
+    np.add.at(lap_st, d + m, lap_w)
+    # the grid: 12 widths and four supports on either side (the bulk values are reached
+    # to round-off well inside), at most 2 x 2000 + 1 points, symmetric about X = 0
+    n = min(2000, int(math.ceil(12.0 * e + 4.0 * support)))
+    X = np.arange(-n, n + 1, dtype=float)
+    N = X.size
+    G = np.zeros((N, N))
+    L = np.zeros((N, N))
+    rows = np.arange(N)
+    for k in range(2 * m + 1):
+        j = np.clip(rows - (k - m), 0, N - 1)  # (clamped: the bulk continues past the ends)
+        np.add.at(G, (rows, j), grad_st[k])
+        np.add.at(G, (rows, rows), -grad_st[k])
+        np.add.at(L, (rows, j), lap_st[k])
+        np.add.at(L, (rows, rows), -lap_st[k])
+    kappa, beta = coefficients(1.0, e)
+    C = np.tanh(X / (math.sqrt(2.0) * e))
+    for _ in range(100):
+        res = beta * (C ** 3 - C) - kappa * (L @ C)
+        if np.abs(res).max() < 1e-12 * beta:  # (the step is no test: see below)
+            break
+        step = np.linalg.solve(np.diag(beta * (3.0 * C * C - 1.0)) - kappa * L, -res)
+        # keep C odd about the lattice point X = 0: the lattice pins the profile only
+        # weakly, and its near-zero translation mode takes the round-off of the solve
+        C = 0.5 * ((C + step) - (C + step)[::-1])
+    else:
+        raise RuntimeError(f"planar Cahn-Hilliard equilibrium did not converge (eps = {e:g} dx)")
+    g = G @ C
+    return X, C, float(kappa * (g * g).sum())
+
+
 def laplacian_id(name: str) -> int:
     return LAPLACIANS.index(name)
 

@@ -49,7 +49,7 @@ pb_factor sigma / h, pb_factor = 1), sound_speed, cfl, normal_smoothing (csf str
 form: interface.normal_smoothing), init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default 1.5), mobility, laplacian (brookshaw | second_derivative),
-relax_time; artificial_stress (Monaghan's epsilon, stress forms: interface.artificial_stress);
+relax_time, tension_calibration (0: the uncorrected Korteweg stress); artificial_stress (Monaghan's epsilon, stress forms: interface.artificial_stress);
 nu (static drops: the kinematic viscosity of both fluids, default 0.05); shifting (the particle-shifting coefficient, 0: off), shift_tangential
 (0: shift across the interface too; default: tangential next to it), shift_velocity
 (U of the shift; default the maximum fluid speed); viscous_form (morris | full,
@@ -92,6 +92,8 @@ def _interface(opts, sigma, dx):
         for key in ("mobility", "mobility_rule", "laplacian", "relax_time"):
             if key in opts:
                 itf[key] = opts[key]
+        if "tension_calibration" in opts:
+            itf["tension_calibration"] = _flag(opts["tension_calibration"])
     else:
         itf["form"] = opts.get("form", "stress")
     if "artificial_stress" in opts:

@@ -22,7 +22,8 @@ from psph.validate.cases import CASES, run_case
 
 # The numerics of the two-phase cases in sessions 1-15 (cubic spline, h = 1.5 dx, c0 = 20,
 # eps = h), with which the N = 16 figures quoted in these tests were measured.
-CUBIC = {"kernel": "cubic_spline", "h_factor": 1.5, "sound_speed": 20.0, "width": 1.5}
+# (and the uncorrected Korteweg stress: interface.tension_calibration came in session 18)
+CUBIC = {"kernel": "cubic_spline", "h_factor": 1.5, "sound_speed": 20.0, "width": 1.5, "tension_calibration": 0}
 
 
 @pytest.fixture(scope="module")
@@ -82,6 +83,81 @@ def test_relaxed_profile_is_the_tanh_of_the_coefficients(comm, laplacian):
     g = (1.0 - exact[col] ** 2) / (math.sqrt(2.0) * m.eps)
     sigma_exact = m.kappa * float((g ** 2).sum()) * m.dx / 2.0
     assert sigma_exact == pytest.approx(m.sigma, rel=0.02)
+
+
+@pytest.mark.parametrize("kernel,h_factor,dim,width,laplacian", [
+    ("quintic_spline", 1.725, 2, 1.5, "brookshaw"),
+    ("quintic_spline", 1.8, 3, 1.0, "brookshaw"),
+    ("cubic_spline", 1.5, 2, 1.5, "second_derivative"),
+])
+def test_planar_equilibrium_is_the_discrete_equilibrium_of_the_particle_operators(kernel, h_factor, dim, width,
+                                                                                   laplacian):
+    """diffuse.planar_equilibrium solves the flat interface on 1D stencils summed from
+    the lattice; put its profile on a real particle lattice (neighbour list, kernel pass,
+    colour_derivatives, chemical_potential: the code of a step) and it must be their
+    equilibrium (phi = 0) and carry the tension it reports, kappa sum |grad C|^2 dx over
+    one row of particles across the interface.  Its tension is above that of the plain
+    SPH gradient of the exact tanh (the discrete equilibrium is steeper) and, with the
+    Brookshaw Laplacian, below sigma (the gradient smooths); the cubic spline's kernel
+    Laplacian changes sign and its equilibrium overshoots (|C| > 1): 1.036 there."""
+    from psph.kernels.neighbours import build_neighbour_list
+    from psph.kernels.smoothing import get_kernel, pair_wf_into
+
+    kid = get_kernel(kernel).kid
+    form = diffuse.laplacian_id(laplacian)
+    dx = 0.01
+    h, eps = h_factor * dx, width * dx
+    X, C1, ratio = diffuse.planar_equilibrium(kid, dim, h, dx, eps, form)
+    assert 0.7 < ratio < (1.0 if laplacian == "brookshaw" else 1.05), ratio
+    # particles: the planes X (normal x) times a (2k + 1)^(dim - 1) patch across them,
+    # wide enough that the centre row's support is whole
+    k = int(math.ceil(2.0 * h_factor)) + 1
+    ax = np.arange(-k, k + 1)
+    grids = np.meshgrid(X, *([ax] * (dim - 1)), indexing="ij")
+    pts = np.ascontiguousarray(np.stack([g.ravel() for g in grids], axis=1) * dx)
+    C = np.repeat(C1, ax.size ** (dim - 1))
+    n = pts.shape[0]
+    offsets, nbr = build_neighbour_list(pts, n, n, 2.0 * h)
+    w, f = np.empty(nbr.size), np.empty(nbr.size)
+    pair_wf_into(kid, dim, h, pts, offsets, nbr, n, w, f)
+    kind = np.zeros(n, np.int8)
+    vol = np.full(n, dx ** dim)
+    lap, grad, phi = np.empty(n), np.empty((n, 3)), np.empty(n)
+    diffuse.colour_derivatives(n, offsets, nbr, f, pts, kind, C, vol, kid, h, dim, form, lap, grad)
+    kappa, beta = diffuse.coefficients(1.0, eps)
+    diffuse.chemical_potential(n, kind, C, lap, beta, kappa, phi)
+    centre = np.all(np.abs(pts[:, 1:]) < 1e-12, axis=1)
+    assert np.abs(phi[centre]).max() < 1e-8 * beta
+    sigma_row = kappa * float((grad[centre, 0] ** 2).sum()) * dx
+    assert sigma_row == pytest.approx(ratio, rel=1e-9)
+    # above the exact tanh's plain SPH gradient
+    Ct = np.repeat(np.tanh(X / (math.sqrt(2.0) * width)), ax.size ** (dim - 1))
+    diffuse.colour_derivatives(n, offsets, nbr, f, pts, kind, Ct, vol, kid, h, dim, form, lap, grad)
+    assert kappa * float((grad[centre, 0] ** 2).sum()) * dx < ratio
+
+
+def test_tension_calibration_scales_the_korteweg_stress_and_is_hashed(comm):
+    """interface.tension_calibration (default on): the stress form's kappa is scaled by
+    sigma / sigma_h (logged in the model summary); off, or with the potential form, the
+    scale is 1; the physics hash changes only where it acts."""
+    from psph.run import physics_hash
+
+    raw = _drop_raw()
+    on = build_model(validate(copy.deepcopy(raw)))
+    ratio = diffuse.planar_tension_ratio(on.kid, on.dim, on.h, on.dx, on.eps, on.laplacian)
+    assert on.tension_scale == pytest.approx(1.0 / ratio) and on.tension_scale > 1.0
+    assert "Korteweg stress x" in on.summary()
+    off_raw = copy.deepcopy(raw)
+    off_raw["interface"]["tension_calibration"] = False
+    assert build_model(validate(copy.deepcopy(off_raw))).tension_scale == 1.0
+    pot = copy.deepcopy(raw)
+    pot["interface"]["form"] = "potential"
+    assert build_model(validate(copy.deepcopy(pot))).tension_scale == 1.0
+    assert physics_hash(validate(copy.deepcopy(raw))) != physics_hash(validate(copy.deepcopy(off_raw)))
+    # where it does not act, the key leaves the hash as it was (earlier checkpoints restart)
+    pot_off = copy.deepcopy(pot)
+    pot_off["interface"]["tension_calibration"] = False
+    assert physics_hash(validate(copy.deepcopy(pot))) == physics_hash(validate(pot_off))
 
 
 def test_coefficients_from_sigma_and_width():
