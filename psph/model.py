@@ -74,6 +74,7 @@ class Model:
     lattice_lambda: float = 0.0  # Gershgorin radius of the SPH Laplacian on the initial lattice (1/m^2)
     relax_time: float = 0.0  # initial relaxation, in interface times eps^2 / (M beta)
     tension_scale: float = 1.0  # sigma / sigma_h of the Korteweg stress (interface.tension_calibration)
+    equilibrium_start: bool = False  # shift the bulk colour to the interfaces' equilibrium after the relaxation
 
     @property
     def c_max(self) -> float:
@@ -290,4 +291,5 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
                 cos_theta=math.cos(math.radians(float(itf["contact_angle"]))),
                 ch_factor=float(t["cahn_hilliard_factor"]), lattice_lambda=lam,
                 ch_subcycled=subcycled,
-                relax_time=float(itf["relax_time"]), tension_scale=scale)
+                relax_time=float(itf["relax_time"]), tension_scale=scale,
+                equilibrium_start=bool(itf.get("equilibrium_start", False)))

@@ -64,6 +64,7 @@ def physics_hash(cfg: dict) -> str:
         # is refused by the default and restarts with tension_calibration: false)
         if not (itf.get("tension_calibration") and itf.get("model") == "diffuse" and itf.get("form") == "stress"):
             itf.pop("tension_calibration", None)
+        itf.pop("equilibrium_start", None)  # (session 18: the fresh start's colour only, never a restart's)
         sub["interface"] = itf
     return hashlib.sha256(json.dumps(sub, sort_keys=True, default=str).encode()).hexdigest()[:16]
 

@@ -290,6 +290,14 @@ SCHEMA = Section(
                                                "sigma_h / sigma is 0.86 / 0.94 / 0.97 at eps = 1 / 1.5 / 2 dx "
                                                "(quintic, h = 1.725 dx), 0.76 at the bubble scene's 0.7 dx "
                                                "(docs/model.md). false: the uncorrected stress of sessions 1-17"),
+                "equilibrium_start": Key("bool", default=True,
+                                         doc="diffuse, fresh start: after the initial relaxation shift C by the "
+                                             "Gibbs-Thomson value phi_0 / (2 beta) (phi_0 the relaxed interfaces' "
+                                             "mean chemical potential) and relax again, so that the bulk phases "
+                                             "start at the curved interfaces' equilibrium; false: pure +-1 bulks, "
+                                             "from which a drop gives colour to the ambient until it is "
+                                             "saturated and shrinks (static drop, 40 per diameter: R -1.5 %; "
+                                             "docs/model.md)"),
                 "relax_time": Key("float", default=5.0, min=0,
                                   doc="diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the "
                                       "equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) "

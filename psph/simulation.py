@@ -118,7 +118,9 @@ class Simulation:
             t0 = time.perf_counter()
             n_relax = self.solver.relax_colour(self.P, m.relax_time)
             self.log.info(f"diffuse interface: initial colour relaxed over {m.relax_time:g} interface times "
-                          f"({n_relax} Cahn-Hilliard steps, particles frozen, {time.perf_counter() - t0:.2f} s)")
+                          f"({n_relax} Cahn-Hilliard steps, particles frozen, {time.perf_counter() - t0:.2f} s)"
+                          + (f"; bulk colour shifted by {self.solver.relax_shift:+.4g} to the interfaces' "
+                             f"equilibrium (interface.equilibrium_start)" if m.equilibrium_start else ""))
         self.dt = state.get("dt", 0.0) if state is not None else 0.0  # (last step's: the rebuild look-ahead)
         self.rebalance_every = cfg["parallel"]["rebalance_every"]
         self.imbalance_threshold = cfg["parallel"]["imbalance_threshold"]

@@ -86,6 +86,7 @@ class Solver:
         self.comm = comm
         self.halo = Halo(comm, domain, decomp, radius=model.support + model.skin)
         self.has_walls = has_walls
+        self.relax_shift = 0.0  # (relax_colour: the bulk colour's equilibrium shift)
         self.w0 = float(kernel_w(model.kid, 0.0, model.h, model.dim))
         self.timers = Timers()
         self.offsets = None
@@ -501,7 +502,29 @@ class Solver:
         lam = self.comm.max(m.lattice_lambda)
         dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
         steps = int(math.ceil(interface_times * m.interface_time / dt))
-        self._relax_loop(P, w, f, steps, dt, lam)
+        # (equilibrium_start: half the relaxation, the shift, the other half; the same
+        # pseudo-time in all, which the capillary-stiffness measure is sensitive to, and
+        # the second-derivative Laplacian, not negative semi-definite, lets grow slowly)
+        first = (steps + 1) // 2 if m.equilibrium_start else steps
+        self._relax_loop(P, w, f, first, dt, lam)
+        self.relax_shift = 0.0
+        if m.equilibrium_start:
+            # interface.equilibrium_start: the relaxed profiles are at their local
+            # equilibrium, whose chemical potential is the Gibbs-Thomson value phi_0 of
+            # their curvature; the bulk phases, still at +-1, are not, and would take the
+            # colour that saturates them from the drops (which then shrink, most where
+            # eps / R is large).  Shift C by phi_0 / f''(+-1) = phi_0 / (2 beta), phi_0
+            # the |grad C|-weighted mean of phi over the interfaces, and relax again:
+            # the bulks then start at the curved interfaces' equilibrium.
+            fl_r = A["kind"][:n_real] == 0
+            g = np.sqrt((A["gC"][:n_real][fl_r] ** 2).sum(axis=1)) * A["vol"][:n_real][fl_r]
+            wsum = self.comm.sum(float(g.sum()))
+            if wsum > 0.0:
+                phi0 = self.comm.sum(float((g * A["phi"][:n_real][fl_r]).sum())) / wsum
+                self.relax_shift = phi0 / (2.0 * m.beta)
+                A["C"][:n_real][fl_r] += self.relax_shift
+                self.halo.refresh(P, ["C"])
+            self._relax_loop(P, w, f, steps - first, dt, lam)
         P.clear_ghosts()
         return steps
 

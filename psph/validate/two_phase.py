@@ -49,7 +49,7 @@ pb_factor sigma / h, pb_factor = 1), sound_speed, cfl, normal_smoothing (csf str
 form: interface.normal_smoothing), init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default 1.5), mobility, laplacian (brookshaw | second_derivative),
-relax_time, tension_calibration (0: the uncorrected Korteweg stress); artificial_stress (Monaghan's epsilon, stress forms: interface.artificial_stress);
+relax_time, tension_calibration (0: the uncorrected Korteweg stress), equilibrium_start (0: pure +-1 bulks after the relaxation); artificial_stress (Monaghan's epsilon, stress forms: interface.artificial_stress);
 nu (static drops: the kinematic viscosity of both fluids, default 0.05); shifting (the particle-shifting coefficient, 0: off), shift_tangential
 (0: shift across the interface too; default: tangential next to it), shift_velocity
 (U of the shift; default the maximum fluid speed); viscous_form (morris | full,
@@ -92,8 +92,9 @@ def _interface(opts, sigma, dx):
         for key in ("mobility", "mobility_rule", "laplacian", "relax_time"):
             if key in opts:
                 itf[key] = opts[key]
-        if "tension_calibration" in opts:
-            itf["tension_calibration"] = _flag(opts["tension_calibration"])
+        for key in ("tension_calibration", "equilibrium_start"):
+            if key in opts:
+                itf[key] = _flag(opts[key])
     else:
         itf["form"] = opts.get("form", "stress")
     if "artificial_stress" in opts:
@@ -327,19 +328,26 @@ def _jump(x, p, drop, dx, dim=2):
 
 
 def _model_interior(sim, drop):
+    """(interior, C): the drop on the model's own interface (csf: the phase; diffuse:
+    C > 0) and the diffuse colour of the fluid particles (None for csf)."""
     if sim.model.interface != "diffuse":
-        return drop
+        return drop, None
     P = sim.P
     fl = P.real("kind") == 0
     (C,) = _gather(sim, P.real("C")[fl])
-    return C > 0.0  # (drop = the phase of interface.liquid, whose colour is +1)
+    return C > 0.0, C  # (drop = the phase of interface.liquid, whose colour is +1)
 
 
-def _interface_radii(x, drop, dx):
-    """Distances from the drop's centroid of the interface points: the midpoints of all
-    drop-ambient pairs closer than 1.5 dx.  On the initial lattice their rms deviation
-    from R_e is 0.28 dx / R_e for the circle (1.4 % at 40 particles per diameter) and
-    11 % (max 25 %) for the square of square_drop."""
+def _interface_radii(x, drop, dx, C=None):
+    """Distances from the drop's centroid of the interface points, one per drop-ambient
+    pair closer than 1.5 dx: the pair's midpoint (a sharp interface, csf), or, given the
+    diffuse colour C, the point of the pair's segment where C, interpolated linearly,
+    is 0.  On the initial lattice the midpoints' rms deviation from R_e is 0.28 dx / R_e
+    for the circle (1.4 % at 40 particles per diameter; 2.1 % for the square drop's circle
+    at N = 24) and 11 % (max 25 %) for the square of square_drop.  That floor is the
+    sharp interface's, whose particles order themselves along it; the diffuse interface
+    crosses the particles where C is 0, and the midpoints would put the floor's lattice
+    scatter on it (session 18: the DI square drop at N = 24, 2.8 % with midpoints)."""
     from ..kernels.neighbours import build_neighbour_list
 
     centre = x[drop].mean(axis=0)
@@ -348,8 +356,14 @@ def _interface_radii(x, drop, dx):
     offsets, nbr = build_neighbour_list(pts, nd, pts.shape[0], 1.5 * dx)
     rows = np.repeat(np.arange(nd), np.diff(offsets))
     amb = nbr >= nd
-    mid = 0.5 * (pts[rows[amb]] + pts[nbr[amb]])
-    return np.sqrt(((mid - centre) ** 2).sum(axis=1))
+    i, j = rows[amb], nbr[amb]
+    if C is None:
+        s = np.full(i.size, 0.5)
+    else:
+        Cs = np.concatenate([C[drop], C[~drop]])
+        s = Cs[i] / (Cs[i] - Cs[j])  # (C_i > 0 >= C_j: s in (0, 1])
+    pt = pts[i] + s[:, None] * (pts[j] - pts[i])
+    return np.sqrt(((pt - centre) ** 2).sum(axis=1))
 
 
 def _common(sim, history):
@@ -391,7 +405,8 @@ def _measure(sim, history, opts, R_nominal):
     series["R_model"] = r_model.tolist()
     # The interface of the model itself: the phase for csf, the sign of C for diffuse
     # (the Cahn-Hilliard transport may move C relative to the particles' phases).
-    r_if = _interface_radii(x, _model_interior(sim, drop), sim.model.dx)
+    interior, colour = _model_interior(sim, drop)
+    r_if = _interface_radii(x, interior, sim.model.dx, colour)
     # Spurious currents near the interface only (|r - R_e| < 2 h): the bulk far from the
     # drop also moves while the initial square lattice relaxes (pairs of lattice defects).
     rr = np.sqrt(((x - x[drop].mean(axis=0)) ** 2).sum(axis=1))
@@ -411,6 +426,13 @@ def _measure(sim, history, opts, R_nominal):
         "R_model": float(r_model[late].mean()),
         "pressure_jump_late_std": float(np.std(jumps[late]) / ref),
         "R_equivalent": Re,
+        # the interface's own mean radius at the end (csf: the pair midpoints; diffuse:
+        # where C = 0 on the pairs' segments), and the Laplace law of the late mean jump on it.  R_model counts the
+        # particles with C > 0, which stay on the lattice: at N = 24 the square drop's
+        # circle has no lattice point between r = 0.1655 and 0.1692, and the count says
+        # 0.1657 where C = 0 lies at 0.1683 (session 18)
+        "R_interface": float(r_if.mean()),
+        "laplace_error_interface": abs(jump_mean * float(r_if.mean()) / ((dim - 1) * sigma) - 1.0),
         "radius_error": float(np.sqrt(((r_if - Re) ** 2).mean()) / Re),
         "radius_error_max": float(np.abs(r_if - Re).max() / Re),
         "spurious_ca": float(ca[-1]),

@@ -22,8 +22,10 @@ from psph.validate.cases import CASES, run_case
 
 # The numerics of the two-phase cases in sessions 1-15 (cubic spline, h = 1.5 dx, c0 = 20,
 # eps = h), with which the N = 16 figures quoted in these tests were measured.
-# (and the uncorrected Korteweg stress: interface.tension_calibration came in session 18)
-CUBIC = {"kernel": "cubic_spline", "h_factor": 1.5, "sound_speed": 20.0, "width": 1.5, "tension_calibration": 0}
+# (and the uncorrected Korteweg stress and pure bulks: interface.tension_calibration and
+# equilibrium_start came in session 18)
+CUBIC = {"kernel": "cubic_spline", "h_factor": 1.5, "sound_speed": 20.0, "width": 1.5, "tension_calibration": 0,
+         "equilibrium_start": 0}
 
 
 @pytest.fixture(scope="module")
@@ -314,8 +316,11 @@ def test_static_drop_laplace_law_with_a_two_spacing_profile():
     low by t = 3 at the case's nu = 0.05 (within 0.1 % at nu = 0.2)."""
     from mpi4py import MPI
 
+    # (the uncorrected stress and pure bulks of sessions 12-17: the drop below is
+    # test_static_drop_diffuse_with_the_defaults)
     r = run_case("static_drop", 20, Comm(MPI.COMM_SELF),
-                 {"model": "diffuse", "width": 2.0, "pb_factor": 0.5})
+                 {"model": "diffuse", "width": 2.0, "pb_factor": 0.5, "tension_calibration": 0,
+                  "equilibrium_start": 0})
     m = r["metrics"]
     assert abs(m["interface_width"] - 2.0 * 0.5 / 20) < 1e-12, m
     assert m["laplace_error_own_radius"] < 0.02, m
@@ -323,6 +328,49 @@ def test_static_drop_laplace_law_with_a_two_spacing_profile():
     assert m["R_model"] < m["R_equivalent"], m
     assert m["spurious_ca"] < 5e-3, m
     assert m["colour_sum_drift"] < 1e-10, m
+
+
+def test_static_drop_diffuse_with_the_defaults():
+    """The DI drop with the case's defaults (quintic 1.725 dx, eps = 1.5 dx, the Korteweg
+    stress calibrated to the discrete tension, the bulk colour started at the interface's
+    equilibrium), against the same drop with pure +-1 bulks: started pure, the drop gives
+    colour to the ambient and shrinks (measured R_model 0.2410 against R_e 0.2507 at
+    N = 20, t = 1); started at equilibrium it keeps its size (0.2505) and the jump meets the
+    Laplace law on the labelled radius (measured laplace_error 0.020; 0.069 pure).  The
+    shift is the Gibbs-Thomson value sigma / (4 beta R) = 0.2357 eps / R (0.0354; measured
+    0.0343)."""
+    from mpi4py import MPI
+
+    comm1 = Comm(MPI.COMM_SELF)
+    eq = run_case("static_drop", 20, comm1, {"model": "diffuse"})
+    pure = run_case("static_drop", 20, comm1, {"model": "diffuse", "equilibrium_start": 0})
+    me, mp = eq["metrics"], pure["metrics"]
+    Re = me["R_equivalent"]
+    assert abs(me["R_model"] - Re) < 0.005 * Re, me
+    assert mp["R_model"] < Re - 0.02 * Re, mp
+    assert me["laplace_error"] < 0.03, me
+    assert me["laplace_error_own_radius"] < 0.03, me
+    assert mp["laplace_error"] > 2 * me["laplace_error"], (mp, me)
+    assert me["colour_sum_drift"] < 1e-10, me
+    assert me["spurious_ca"] < 1e-3, me
+
+
+def test_equilibrium_start_shift_is_the_gibbs_thomson_value(comm):
+    """interface.equilibrium_start: after the frozen relaxation of a drop of radius R the
+    bulk colour is shifted by phi_0 / (2 beta), which for a circle is sigma / (4 beta R)
+    (the Gibbs-Thomson chemical potential sigma / (2 R) over f''(+-1) = 2 beta); the sum
+    of C then grows by that shift times the particle count."""
+    raw = CASES["static_drop"].build(20, {"model": "diffuse", "end": 0.01})
+    sim = Simulation(validate(raw), comm)
+    m = sim.model
+    R = 0.25
+    expect = m.sigma / (4.0 * m.beta * R)
+    assert sim.solver.relax_shift == pytest.approx(expect, rel=0.1)
+    n_liq = int((sim.P.real("phase") == m.liquid).sum())
+    n = sim.P.n_real
+    assert float(sim.P.real("C").sum()) == pytest.approx(2 * n_liq - n + sim.solver.relax_shift * n, rel=1e-9)
+    raw["interface"]["equilibrium_start"] = False
+    assert Simulation(validate(raw), comm).solver.relax_shift == 0.0
 
 
 def test_static_drop_diffuse_conserves(drop):
