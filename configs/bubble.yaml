@@ -14,6 +14,17 @@
 #               the orifice's axis at x = y = 4.5 mm (between lattice rows:
 #               12 lattice points across, 3.0 mm^2 against pi mm^2)
 #
+# Result (session 18, the default since: the Korteweg stress calibrated to
+# the discrete tension, docs/model.md DI departure 8; at eps = 0.7 dx with
+# Wendland C2 at 1.3 dx the uncorrected stress carried 0.761 sigma): the
+# first bubble grows at Q on the same foot (median radius 2.03 mm) and
+# DETACHES at t = 64.75-65.0 ms with V = 98.6 mm^3 (d_eq 5.73 mm): 2.42 x
+# Davidson-Schueler, 2.14 x Tate, OUTSIDE the band (another realisation, the
+# same code restarted at 62 ms: 63.25-63.5 ms, 97.7 mm^3); 17,612 steps to
+# 68 ms, 25 min 56 s on 2 ranks (1,532 s in the time loop), the machine
+# otherwise idle (docs/validation.md, "Session 18").  Everything below down
+# to "Cost" was measured with the uncorrected stress (0.76 sigma):
+#
 # Result (session 5, measured; docs/validation.md "Bubble at an orifice"):
 # the first bubble grows at Q on a foot ~2.2 mm in radius (the orifice's is
 # 1 mm: the contact line is not held at the rim, at 4 particles per orifice
@@ -81,7 +92,8 @@
 #   with eps = h and M = 5e-6 the gas of the bubble drifted to a liquid-like
 #   colour (Cahn-Hilliard dissolution of a bubble ~3 eps across); with these
 #   two it stays at median C -0.5 .. -0.73.
-# - end 62 ms: 5 ms past the detachment, the detached bubble rising.
+# - end 68 ms: 3 ms past the detachment (65 ms since session 18, confirmed
+#   after the monitor's 1 ms hold; 62 ms before, 5 ms past 56.6 ms).
 # - the inflow buffer fills the whole bore of the plate up to its top face
 #   (z = 0): the injected gas enters the pool with C = -1 (with a free bore
 #   above the buffer the wetting bore walls coloured the gas liquid-like).
@@ -95,15 +107,16 @@
 # spreading on the plate, stopped at 18 ms.
 #
 # Cost (python -m psph check configs/bubble.yaml): 10,760 particles (9,768
-# fluid, 992 wall; check estimates ~14,700 steps); 16,206 steps to 62 ms,
-# 1.7e8 particle-steps; the default run took 18 min 23 s on 2 ranks (1,091 s
-# in the time loop, 1.57e5 particle-steps/s, the machine otherwise quiet).
+# fluid, 992 wall); 17,612 steps to 68 ms (session 18), 1.9e8 particle-steps;
+# the default run took 25 min 56 s on 2 ranks (1,532 s in the time loop,
+# 1.23e5 particle-steps/s, the machine otherwise idle).  (Session 5, the
+# uncorrected stress, to 62 ms: 16,206 steps, 18 min 23 s.)
 # Run it:
 #   mpirun -n 2 python -m psph configs/bubble.yaml
 #   (outputs in runs/bubble: bubbles.csv, detachments.csv, bubble_summary.txt,
 #   bubbles.png, bubble_detach_000.png, bubble_last.png, snap_*.h5,
 #   particles.xdmf)
-#   --set interface.model=csf            the CSF model (neutral walls): no detachment by 62 ms (a dome on a 2.5 mm foot)
+#   --set interface.model=csf            the CSF model (neutral walls): no detachment by 62 ms (a dome on a 2.5 mm foot; session 5)
 #   --set interface.form=potential --set eos.background_pressure=50
 #                                        the contact line held at the rim, no pinch-off by 62 ms (session 9)
 #   --set time.end=0.125                 on to the second pinch-off (117.5 ms, 16.7 Hz; about twice the wall time)
@@ -181,7 +194,7 @@ diagnostics:
     min_detached_volume: 5.0e-9   # 5 mm^3: at Q = 50 cm^3/min a start-up pinch-off of 1.9 mm^3 (potential form, session 9)
     min_separation_time: 1.0e-3   # a pinch-off stays apart (3.25 ms here); the potential form's neck flickers for 0.25-0.5 ms
 time:
-  end: 0.062           # the first bubble detaches at ~57 ms (header)
+  end: 0.068           # the first bubble detaches at ~65 ms (header; 56.6 ms before session 18's tension calibration)
 output:
   snapshot_every: 0.001
   fields: [gid, x, v, rho, p, kind, phase, zone, C]

@@ -3,8 +3,9 @@ the reference radius"): runs `validate static_drop` (2D, diffuse) and prints, ev
 
     jump      the case's pressure jump (mean p inside r < R_e/2 minus outside r > 1.5 R_e)
     RC        equivalent radius of the model's own drop, C > 0
-    S         kappa sum_i V_i |grad C_i|^2 / (2 pi RC) / sigma: the discrete surface tension of
-              the Korteweg stress form (the jump of the traceless stress is kappa int C'^2/r dr)
+    S         kappa' sum_i V_i |grad C_i|^2 / (2 pi RC) / sigma: the discrete surface tension of
+              the Korteweg stress form (the jump of the traceless stress is kappa' int C'^2/r dr;
+              kappa' = kappa x the stress's calibration factor, interface.tension_calibration)
     cin/cout  mean C inside r < R_e/2 / outside r > 1.5 R_e (Gibbs-Thomson: 1 + d, -1 + d,
               d = sigma / (4 beta R))
     band_eps  width of the band |C| < 0.76 over that of the tanh of width eps (2 sqrt2 eps)
@@ -91,7 +92,7 @@ def main():
             jump, Re = tp._jump(x, p, drop, m.dx, 2)
             C, V, g = P.real("C")[fl], P.real("vol")[fl], P.real("gC")[fl]
             RC = math.sqrt(V[C > 0].sum() / math.pi)
-            S = m.kappa * (V * (g ** 2).sum(axis=1)).sum() / (2 * math.pi * RC)
+            S = m.kappa * m.tension_scale * (V * (g ** 2).sum(axis=1)).sum() / (2 * math.pi * RC)
             r = np.sqrt(((x - x[drop].mean(axis=0)) ** 2).sum(axis=1))
             band = V[np.abs(C) < 0.76].sum() / (2 * math.pi * RC)
             row = dict(t=sim.t, jump=jump, Re=Re, RC=RC, S=S / m.sigma, cin=float(C[r < 0.5 * Re].mean()),
