@@ -121,6 +121,8 @@ class Simulation:
                           f"({n_relax} Cahn-Hilliard steps, particles frozen, {time.perf_counter() - t0:.2f} s)"
                           + (f"; bulk colour shifted by {self.solver.relax_shift:+.4g} to the interfaces' "
                              f"equilibrium (interface.equilibrium_start)" if m.equilibrium_start else ""))
+        if state is not None and m.interface == "diffuse":
+            self.solver.relax_shift = float(state.get("colour_shift", 0.0))
         self.dt = state.get("dt", 0.0) if state is not None else 0.0  # (last step's: the rebuild look-ahead)
         self.rebalance_every = cfg["parallel"]["rebalance_every"]
         self.imbalance_threshold = cfg["parallel"]["imbalance_threshold"]
@@ -141,6 +143,9 @@ class Simulation:
             "n_removed": self.n_removed,
             "decomposition": self.decomp.to_dict(),
             "integrator": self.integrator.name,
+            # (interface.equilibrium_start: the bulk colour's shift, which the mixture
+            # viscosity subtracts; a restart does not relax again)
+            **({"colour_shift": self.solver.relax_shift} if self.model.interface == "diffuse" else {}),
             **({"open_boundaries": self.open_bc.state_dict()} if self.open_bc is not None else {}),
         }
 

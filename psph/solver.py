@@ -440,7 +440,8 @@ class Solver:
         mu = np.empty(n)
         liq = m.liquid
         gas = 1 - liq
-        diffuse.mixture_viscosity(n, A["kind"], A["phase"], A["C"], float(m.mu[liq]), float(m.mu[gas]), liq, mu)
+        diffuse.mixture_viscosity(n, A["kind"], A["phase"], A["C"], float(m.mu[liq]), float(m.mu[gas]), liq, mu,
+                                  self.relax_shift)
         # The momentum pass indexes its viscosity and sound-speed tables by this array:
         # the phase for sharp models, here the particle itself (per-particle viscosity).
         index = np.arange(n, dtype=np.int64)

@@ -445,15 +445,19 @@ def wall_colour(n_query, offsets, nbr, w, x, kind, C, cos_theta, eps, dim, C_out
 
 
 @njit(cache=True, fastmath=False)
-def mixture_viscosity(n_all, kind, phase, C, mu_liquid, mu_gas, liquid, mu_out):
+def mixture_viscosity(n_all, kind, phase, C, mu_liquid, mu_gas, liquid, mu_out, shift=0.0):
     """Paper Eq. 25 with the DI colour (gas C = -1):
-    1 / mu = (1 + C) / 2 / mu_liquid + (1 - C) / 2 / mu_gas, C clipped to [-1, 1].
+    1 / mu = (1 + c) / 2 / mu_liquid + (1 - c) / 2 / mu_gas, c = C - shift clipped to
+    [-1, 1].  shift: the bulk colour's equilibrium shift of the fresh start
+    (interface.equilibrium_start), so that the bulk phases, at +-1 + shift, take their
+    own viscosities (the harmonic rule is steep next to the liquid: at the 1000:1
+    bubble's shift -0.058 the water at C = 0.942 would get 0.39 mu_water).
     Walls get the viscosity of their phase."""
     for i in range(n_all):
         if kind[i] != 0:
             mu_out[i] = mu_liquid if phase[i] == liquid else mu_gas
             continue
-        c = C[i]
+        c = C[i] - shift
         if c > 1.0:
             c = 1.0
         elif c < -1.0:

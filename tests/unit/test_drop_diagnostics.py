@@ -205,8 +205,11 @@ def test_shear_drop2d_monitor_rows_and_restart(tmp_path):
 
 
 def test_shear_drop2d_diffuse_selects_by_order_parameter(tmp_path):
+    # (pure +-1 bulks: with interface.equilibrium_start, the default since session 18, the
+    # drop keeps its labelled size, C > 0 on all 112 particles, and the phase and the colour
+    # select the same set)
     rows = _run(ROOT / "configs" / "shear_drop2d.yaml", tmp_path, 2,
-                ["interface.model=diffuse", "diagnostics.drop.every=1e-9"])
+                ["interface.model=diffuse", "diagnostics.drop.every=1e-9", "interface.equilibrium_start=false"])
     n_phase = int((((lattice([0.0, -4.0], [8.0, 4.0], 1 / 6) - [4.0, 0.0]) ** 2).sum(axis=1) <= 1.0).sum())
     # C > 0 after the initial relaxation, not the phase label: the C = 0 level of the relaxed
     # profile lies inside the drop's outer particles (measured: 96 of the 112 drop particles)
