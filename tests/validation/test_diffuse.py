@@ -373,6 +373,33 @@ def test_equilibrium_start_shift_is_the_gibbs_thomson_value(comm):
     assert Simulation(validate(raw), comm).solver.relax_shift == 0.0
 
 
+def test_mixture_viscosity_takes_the_bulk_shift_off():
+    """Eq. 25 with the equilibrium start's shift: the bulks at +-1 + shift get their own
+    viscosities (without it the steep harmonic rule gives the water at C = 0.942 of the
+    1000:1 bubble 0.39 of its viscosity)."""
+    kind = np.zeros(3, np.int8)
+    phase = np.zeros(3, np.int64)
+    mu = np.empty(3)
+    shift = -0.058
+    C = np.array([1.0 + shift, -1.0 + shift, shift])
+    diffuse.mixture_viscosity(3, kind, phase, C, 1e-3, 1.8e-5, 0, mu, shift)
+    assert mu[0] == pytest.approx(1e-3) and mu[1] == pytest.approx(1.8e-5)
+    assert mu[2] == pytest.approx(2.0 / (1.0 / 1e-3 + 1.0 / 1.8e-5))
+    diffuse.mixture_viscosity(3, kind, phase, C, 1e-3, 1.8e-5, 0, mu)
+    assert mu[0] == pytest.approx(0.39e-3, rel=0.02)
+
+
+def test_the_bulk_shift_is_checkpointed(comm):
+    """The mixture viscosity needs the fresh start's shift after a restart too (no relaxation
+    then): it travels in the simulation state of the checkpoints."""
+    raw = CASES["static_drop"].build(12, {"model": "diffuse", "end": 0.01})
+    sim = Simulation(validate(copy.deepcopy(raw)), comm)
+    st = sim.state_dict()
+    assert st["colour_shift"] == sim.solver.relax_shift != 0.0
+    again = Simulation(validate(copy.deepcopy(raw)), comm, particles=sim.P, state=st)
+    assert again.solver.relax_shift == sim.solver.relax_shift
+
+
 def test_static_drop_diffuse_conserves(drop):
     m = drop["metrics"]
     # Korteweg stress pair form: antisymmetric -> total momentum at round-off
