@@ -17,12 +17,13 @@
 # Result (session 18, the default since: the Korteweg stress calibrated to
 # the discrete tension, docs/model.md DI departure 8; at eps = 0.7 dx with
 # Wendland C2 at 1.3 dx the uncorrected stress carried 0.761 sigma): the
-# first bubble grows at Q on the same foot (median radius 2.03 mm) and
-# DETACHES at t = 64.75-65.0 ms with V = 98.6 mm^3 (d_eq 5.73 mm): 2.42 x
-# Davidson-Schueler, 2.14 x Tate, OUTSIDE the band (another realisation, the
-# same code restarted at 62 ms: 63.25-63.5 ms, 97.7 mm^3); 17,612 steps to
-# 68 ms, 25 min 56 s on 2 ranks (1,532 s in the time loop), the machine
-# otherwise idle (docs/validation.md, "Session 18").  Everything below down
+# first bubble grows at Q on the same foot (median radius 2.15 mm) and
+# DETACHES at t = 63.75-64.0 ms with V = 95.4 mm^3 (d_eq 5.67 mm): 2.34 x
+# Davidson-Schueler, 2.07 x Tate, OUTSIDE the band; 17,792 steps to 68 ms,
+# 24 min 43 s on 2 ranks (1,463 s in the time loop), the machine otherwise
+# idle (docs/validation.md, "Session 18", also for two realisations at
+# 63.4 and 64.9 ms, 97.7 and 98.6 mm^3, before the mixture viscosity took
+# the bulk colour's shift off).  Everything below down
 # to "Cost" was measured with the uncorrected stress (0.76 sigma):
 #
 # Result (session 5, measured; docs/validation.md "Bubble at an orifice"):
@@ -92,7 +93,7 @@
 #   with eps = h and M = 5e-6 the gas of the bubble drifted to a liquid-like
 #   colour (Cahn-Hilliard dissolution of a bubble ~3 eps across); with these
 #   two it stays at median C -0.5 .. -0.73.
-# - end 68 ms: 3 ms past the detachment (65 ms since session 18, confirmed
+# - end 68 ms: 4 ms past the detachment (64 ms since session 18, confirmed
 #   after the monitor's 1 ms hold; 62 ms before, 5 ms past 56.6 ms).
 # - the inflow buffer fills the whole bore of the plate up to its top face
 #   (z = 0): the injected gas enters the pool with C = -1 (with a free bore
@@ -107,9 +108,9 @@
 # spreading on the plate, stopped at 18 ms.
 #
 # Cost (python -m psph check configs/bubble.yaml): 10,760 particles (9,768
-# fluid, 992 wall); 17,612 steps to 68 ms (session 18), 1.9e8 particle-steps;
-# the default run took 25 min 56 s on 2 ranks (1,532 s in the time loop,
-# 1.23e5 particle-steps/s, the machine otherwise idle).  (Session 5, the
+# fluid, 992 wall); 17,792 steps to 68 ms (session 18), 1.9e8 particle-steps;
+# the default run took 24 min 43 s on 2 ranks (1,463 s in the time loop,
+# 1.30e5 particle-steps/s, the machine otherwise idle).  (Session 5, the
 # uncorrected stress, to 62 ms: 16,206 steps, 18 min 23 s.)
 # Run it:
 #   mpirun -n 2 python -m psph configs/bubble.yaml
@@ -194,7 +195,7 @@ diagnostics:
     min_detached_volume: 5.0e-9   # 5 mm^3: at Q = 50 cm^3/min a start-up pinch-off of 1.9 mm^3 (potential form, session 9)
     min_separation_time: 1.0e-3   # a pinch-off stays apart (3.25 ms here); the potential form's neck flickers for 0.25-0.5 ms
 time:
-  end: 0.068           # the first bubble detaches at ~65 ms (header; 56.6 ms before session 18's tension calibration)
+  end: 0.068           # the first bubble detaches at ~64 ms (header; 56.6 ms before session 18's tension calibration)
 output:
   snapshot_every: 0.001
   fields: [gid, x, v, rho, p, kind, phase, zone, C]
