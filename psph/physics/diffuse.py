@@ -133,8 +133,10 @@ def planar_equilibrium(kid: int, dim: int, h: float, dx: float, eps: float, form
     np.add.at(grad_st, d + m, fk * offs[:, 0])
     np.add.at(lap_st, d + m, lap_w)
     # the grid: 12 widths and four supports on either side (the bulk values are reached
-    # to round-off well inside), at most 2 x 2000 + 1 points, symmetric about X = 0
-    n = min(2000, int(math.ceil(12.0 * e + 4.0 * support)))
+    # to round-off well inside), symmetric about X = 0; at most 2 x 400 + 1 points (dense
+    # solves of ~1 s: eps up to ~30 dx is whole, a wider profile is cut where it is
+    # nearly flat: at 40 dx the cut grid gives 1.005, where the whole would give ~1)
+    n = min(400, int(math.ceil(12.0 * e + 4.0 * support)))
     X = np.arange(-n, n + 1, dtype=float)
     N = X.size
     G = np.zeros((N, N))
