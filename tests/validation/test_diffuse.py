@@ -335,10 +335,10 @@ def test_static_drop_diffuse_with_the_defaults():
     stress calibrated to the discrete tension, the bulk colour started at the interface's
     equilibrium), against the same drop with pure +-1 bulks: started pure, the drop gives
     colour to the ambient and shrinks (measured R_model 0.2410 against R_e 0.2507 at
-    N = 20, t = 1); started at equilibrium it keeps its size (0.2505) and the jump meets the
-    Laplace law on the labelled radius (measured laplace_error 0.020; 0.069 pure).  The
-    shift is the Gibbs-Thomson value sigma / (4 beta R) = 0.2357 eps / R (0.0354; measured
-    0.0343)."""
+    N = 20, t = 1); started at equilibrium it keeps its size (0.2504) and the jump meets the
+    Laplace law on the labelled radius (measured laplace_error 0.021; 0.069 pure, with the
+    calibrated stress).  The shift is the Gibbs-Thomson value sigma / (4 beta R) =
+    0.2357 eps / R (0.0354; measured 0.0343)."""
     from mpi4py import MPI
 
     comm1 = Comm(MPI.COMM_SELF)
