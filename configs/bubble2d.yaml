@@ -82,6 +82,8 @@ interface:
   model: csf
   sigma: 0.072
   liquid: water
+  colour_smoothing: 0  # the sharp colour this scene's figures were measured with (docs/validation.md);
+                       # the smoothed default (session 19) is not yet measured here
 body_force: [0.0, -9.81]
 fluid:
   - shape: {difference: [{box: {lo: [0.0, 0.0], hi: [0.014, 0.010]}},

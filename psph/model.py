@@ -61,6 +61,7 @@ class Model:
     rho_mean: float = 0.0  # mean of the two phases' rho0, for the capillary time-step limit
     artificial_stress: float = 0.0  # Monaghan's epsilon (stress forms; 0: off)
     normal_smoothing: bool = False  # csf stress form: the stress's direction from the layer's mean normal
+    colour_smoothing: int = 0  # csf: Shepard passes over the colour before its gradient (psph.physics.csf (1s))
     # Diffuse interface (psph.physics.diffuse); resolved only when interface.model == diffuse.
     eps: float = 0.0  # (m) interface width
     kappa: float = 0.0  # gradient-energy coefficient (N)
@@ -153,7 +154,8 @@ def build_model(cfg: dict) -> Model:
         itf = dict(interface=itf_cfg["model"], interface_form=itf_cfg["form"], sigma=float(itf_cfg["sigma"]),
                    liquid=names.index(itf_cfg["liquid"]), rho_mean=float(rho0.mean()),
                    artificial_stress=float(itf_cfg.get("artificial_stress", 0.0)),
-                   normal_smoothing=bool(itf_cfg.get("normal_smoothing", False)))
+                   normal_smoothing=bool(itf_cfg.get("normal_smoothing", False)),
+                   colour_smoothing=int(itf_cfg.get("colour_smoothing", 0)) if itf_cfg["model"] == "csf" else 0)
     if itf_cfg.get("model", "none") == "diffuse":
         itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c, float(rho0.mean())))
     sh = cfg.get("shifting") or {}

@@ -59,6 +59,10 @@ def physics_hash(cfg: dict) -> str:
             itf.pop("artificial_stress", None)
         if not itf.get("normal_smoothing"):  # (session 16: likewise)
             itf.pop("normal_smoothing", None)
+        # interface.colour_smoothing (session 19) acts on csf only; hashed there when on (a csf
+        # checkpoint of an earlier version restarts with colour_smoothing: 0)
+        if not (itf.get("colour_smoothing") and itf.get("model") == "csf"):
+            itf.pop("colour_smoothing", None)
         # interface.tension_calibration (session 18) acts on the diffuse stress form only;
         # hashed there when on (a diffuse checkpoint of an earlier version, uncorrected,
         # is refused by the default and restarts with tension_calibration: false)

@@ -47,6 +47,13 @@ SMOOTHED_NORMAL_FIELDS = (
 )
 
 
+# Field of the smoothed colour (interface.colour_smoothing, csf) only.
+SMOOTHED_COLOUR_FIELDS = (
+    FieldSpec("cc", np.dtype(np.float64), 0, "", "Shepard-smoothed colour whose gradient is the normal "
+                                                "(psph/physics/csf.py, Eq. 1s)"),
+)
+
+
 # Fields of the diffuse interface (interface.model: diffuse) only.
 DIFFUSE_FIELDS = (
     FieldSpec("C", np.dtype(np.float64), 0, "", "order parameter: +1 interface.liquid, -1 the other phase "
@@ -76,7 +83,8 @@ def model_fields(model: Model) -> tuple:
     if model.viscous_full_factor > 0.0:
         extra = extra + VISCOUS_FULL_FIELDS
     if model.interface == "csf":
-        return INTERFACE_FIELDS + (SMOOTHED_NORMAL_FIELDS if model.normal_smoothing else ()) + extra
+        return (INTERFACE_FIELDS + (SMOOTHED_NORMAL_FIELDS if model.normal_smoothing else ())
+                + (SMOOTHED_COLOUR_FIELDS if model.colour_smoothing > 0 else ()) + extra)
     if model.interface == "diffuse":
         return DIFFUSE_FIELDS + extra
     return extra

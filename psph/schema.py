@@ -282,6 +282,14 @@ SCHEMA = Section(
                                             "pair pass and halo refresh): the raw gradient's direction scatters "
                                             "by 7-9 degrees on a lattice, which makes the tension 3-4 % weak "
                                             "(docs/model.md)"),
+                "colour_smoothing": Key("int", default=1, min=0, max=4,
+                                        doc="csf (ignored otherwise): Shepard averages of the colour over the neighbours before its "
+                                            "gradient, the interface normal (one pair pass and halo refresh "
+                                            "each): the sharp colour's staircase puts the capillary stress on "
+                                            "the two particle rows next to the interface, whose jitter is the "
+                                            "spurious current; one pass spreads it over about twice the rows "
+                                            "(2D static drop, 40 per diameter: spurious Ca 1.9e-3 -> 4.3e-4). "
+                                            "0: the sharp colour of sessions 1-18 (docs/model.md)"),
                 "tension_calibration": Key("bool", default=True,
                                            doc="diffuse, stress form: scale the Korteweg stress by sigma / sigma_h, "
                                                "sigma_h the tension of the discrete flat-interface equilibrium on "

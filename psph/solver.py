@@ -373,11 +373,27 @@ class Solver:
         A = P.arrays
         n_real = P.n_real
         t0 = time.perf_counter()
-        csf.colour_gradient(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["C"], A["rho"], A["vol"],
+        colour = A["C"]
+        t_halo = 0.0
+        if m.colour_smoothing > 0:  # Eq. (1s): the normal from the Shepard-smoothed colour
+            npair = self.nbr.shape[0]
+            cc = A["cc"]
+            src = colour
+            tmp = np.empty(n_real)
+            for _ in range(m.colour_smoothing):
+                csf.smooth_colour(n_real, self.offsets, self.nbr, self._wbuf[:npair], A["kind"], A["vol"], src,
+                                  self.w0, tmp)
+                cc[:n_real] = tmp
+                th = time.perf_counter()
+                self.halo.refresh(P, ["cc"])
+                t_halo += time.perf_counter() - th
+                src = cc
+            colour = cc
+        csf.colour_gradient(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], colour, A["rho"], A["vol"],
                             m.dim, A["cn"])
         t1 = time.perf_counter()
         self.halo.refresh(P, self.refresh_csf)
-        t_halo = time.perf_counter() - t1
+        t_halo += time.perf_counter() - t1
         if m.interface_form == "stress":
             cn = A["cn"]
             if m.normal_smoothing:  # Eq. (2'): the stress's direction from the layer's mean gradient

@@ -21,6 +21,20 @@ at it), so a wall adds no colour gradient.
 
 The halo refresh of n ("cn") follows pass 1: pass 2 reads n_j on ghosts.
 
+Smoothed colour (``interface.colour_smoothing`` = k >= 1, the default 1): (1) takes
+the colour after k Shepard averages over the fluid neighbours,
+
+    c^_i = (V_i c_i W(0) + sum_j V_j c_j W_ij) / (V_i W(0) + sum_j V_j W_ij)      (1s)
+
+(smooth_colour; a halo refresh of "cc" after each).  On particles the sharp colour
+is a staircase one particle thick: the stress (2) then sits on the two rows next to
+the interface, whose particles it drives individually; their radial jitter is the
+static drop's spurious current (docs/validation.md, session 17).  The smoothed colour
+spreads the same tension (the integral of |grad c| across a monotone profile stays 1)
+over about twice the rows: the 2D static drop at 40 per diameter goes from spurious
+Ca 1.9e-3 to 4.3e-4 and its Laplace error from 1.8 % to 0.3 % (session 19).  The
+colour itself, and everything else that uses it, stays the phase.
+
 Pass 2, one of two forms (``interface.form``):
 
 ``stress`` (default): the divergence of the capillary stress (Lafaurie et al.
@@ -115,6 +129,26 @@ def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
             n_out[i, 1] = a1 * inv
         if dim > 2:
             n_out[i, 2] = a2 * inv
+
+
+@njit(cache=True, fastmath=False)
+def smooth_colour(n_query, offsets, nbr, w, kind, vol, C, w0, out):
+    """Eq. (1s): the Shepard average of the colour over the fluid neighbours (self
+    included) for fluid i < n_query; walls keep their colour. C current on ghosts."""
+    for i in range(n_query):
+        if kind[i] != 0:
+            out[i] = C[i]
+            continue
+        sw = vol[i] * w0
+        sc = sw * C[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] != 0 or w[k] == 0.0:
+                continue
+            vw = vol[j] * w[k]
+            sw += vw
+            sc += vw * C[j]
+        out[i] = sc / sw
 
 
 @njit(cache=True, fastmath=False)

@@ -39,6 +39,10 @@ def _run(comm: Comm, form: str, extra: dict | None = None) -> dict:
     # the smoothed normal reads the colour gradient on ghosts, and its own result ("cs") is
     # refreshed before the stress reads it there (quintic kernel, as the cases use it with)
     ("stress", {"normal_smoothing": 1, "kernel": "quintic_spline", "h_factor": 1.725}),
+    # the smoothed colour (the default, one pass) is refreshed on ghosts after each pass;
+    # two passes read the first pass's result there, and 0 is the sharp colour
+    ("stress", {"colour_smoothing": 2}),
+    ("stress", {"colour_smoothing": 0}),
 ])
 def test_csf_same_state_on_any_rank_count(form, extra):
     world = Comm(MPI.COMM_WORLD)

@@ -36,13 +36,15 @@ def test_the_exact_stiffness_is_the_surface_energy_of_a_degree_two_deformation()
 
 def test_csf_stress_form_restores_a_2d_deformation_with_about_sigmas_stiffness():
     r = mode2_stiffness(20, {"model": "csf"})
-    # measured with the cases' quintic at 1.725 dx: 0.943 (N = 40: 0.935); the cubic spline
-    # at 1.5 dx of sessions 1-15: 0.953 (0.950)
+    # measured with the cases' quintic at 1.725 dx and the default smoothed colour (session
+    # 19): 0.943 (N = 40: 0.957); the sharp colour: 0.943 (0.935); the cubic spline at
+    # 1.5 dx of sessions 1-15: 0.953 (0.950)
     assert 0.88 < r["stiffness_ratio"] < 1.02, r
 
 
 def test_csf_curvature_form_gives_the_sharp_stiffness_which_checks_the_measure():
-    r = mode2_stiffness(20, {"model": "csf", "form": "curvature"})
+    # (the sharp colour: the smoothed one's wider band gives the curvature form 0.964)
+    r = mode2_stiffness(20, {"model": "csf", "form": "curvature", "colour_smoothing": "0"})
     assert 0.95 < r["stiffness_ratio"] < 1.10, r  # measured 1.014 (cubic at 1.5 dx: 1.029)
 
 
@@ -53,7 +55,9 @@ def test_diffuse_stress_form_restores_a_2d_deformation():
 
 def test_csf_stress_form_restores_a_3d_deformation():
     r = mode2_stiffness(10, {"model": "csf"}, dim=3)
-    assert 0.82 < r["stiffness_ratio"] < 1.02, r  # measured 0.884, quintic 1.8 dx (cubic 1.5 dx: 0.900)
+    # measured 0.829 with the default smoothed colour (its band is wide against R at 10 per
+    # diameter), 0.884 with the sharp colour; quintic 1.8 dx (cubic 1.5 dx, sharp: 0.900)
+    assert 0.82 < r["stiffness_ratio"] < 1.02, r
 
 
 def test_an_option_the_measure_does_not_read_is_refused():
@@ -62,7 +66,8 @@ def test_an_option_the_measure_does_not_read_is_refused():
 
 
 # ---------------------------------------------------------------- the isotropic part, and the smoothed normal
-QUINTIC = {"model": "csf", "kernel": "quintic_spline", "h_factor": 1.725}
+# (the sharp colour of session 16: these tests are about its staircase normals)
+QUINTIC = {"model": "csf", "kernel": "quintic_spline", "h_factor": 1.725, "colour_smoothing": "0"}
 
 
 def test_the_raw_colour_gradient_makes_the_laplace_jump_weak_and_the_smoothed_normal_restores_it():

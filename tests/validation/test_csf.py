@@ -34,12 +34,11 @@ def drop(comm):
 def test_static_drop_laplace_jump(drop):
     m = drop["metrics"]
     assert drop["model"] == "wcsph+csf-stress"
-    # measured at N = 16, t = 0.6 (p_b = sigma / h = 21.3): laplace_error 0.006 (jump
-    # averaged over t > 0.3; the instantaneous jump still rings by 12 % rms, so the
-    # mean over 6 acoustic periods is good to ~5 %; 0.017 at N = 40, t = 1),
-    # spurious_ca 2.9e-3 (it fluctuates: max 8.3e-3 over t > 0.3; 1.8e-3 near the
-    # interface), radius_error 0.036 (rms over the interface points; the initial
-    # lattice circle already has 0.034 at this spacing)
+    # measured at N = 16, t = 0.6 (p_b = sigma / h), with the default smoothed colour
+    # (session 19): laplace_error 0.026 (jump averaged over t > 0.3; the instantaneous
+    # jump still rings, so the mean over 6 acoustic periods is good to ~5 %; 0.003 at
+    # N = 40, t = 1; the sharp colour: 0.003 here, 0.018 at N = 40), spurious_ca 7.3e-4
+    # (max 1.7e-3 over t > 0.3; the sharp colour 3.0e-3), radius_error 0.018
     assert m["laplace_error"] < 0.08, m
     assert m["pressure_jump"] > 0  # the drop is compressed, not expanded
     assert m["spurious_ca"] < 1e-2, m
@@ -55,6 +54,66 @@ def test_static_drop_conserves_momentum(drop):
     m = drop["metrics"]
     assert m["momentum_abs_max"] < 1e-12, m
     assert m["momentum_rel_max"] < 1e-10, m
+
+
+def test_colour_smoothing_quietens_the_interface_layer(drop, comm):
+    """interface.colour_smoothing (default 1, session 19): the normal from the Shepard-
+    smoothed colour spreads the capillary stress over about twice the particle rows, and
+    the interface layer's jitter, the static drop's spurious current, falls (measured at
+    N = 16, t = 0.6: mu max|u| / sigma 7.3e-4 against 3.0e-3 with the sharp colour; at
+    N = 40, t = 1: 4.3e-4 against 1.9e-3, Laplace error 0.31 % against 1.79 %)."""
+    sharp = run_case("static_drop", 16, comm, {"end": 0.6, "colour_smoothing": 0})["metrics"]
+    m = drop["metrics"]
+    assert m["spurious_ca"] < 0.5 * sharp["spurious_ca"], (m["spurious_ca"], sharp["spurious_ca"])
+    assert m["spurious_ca_max_late"] < 0.75 * sharp["spurious_ca_max_late"]
+    assert m["spurious_ca"] < 1.5e-3, m
+    assert sharp["laplace_error"] < 0.08 and sharp["momentum_abs_max"] < 1e-12
+
+
+def test_smoothed_colour_is_the_shepard_mean_and_is_only_there_when_asked(comm):
+    sim = Simulation(validate(_drop_cfg()), comm)
+    assert sim.model.colour_smoothing == 1 and sim.P.has("cc")
+    names = _refreshed_fields(sim)
+    assert "cc" in names
+    P, S = sim.P, sim.solver
+    n = P.n_real
+    C, cc = P.real("C"), P.arrays["cc"][:n]
+    assert np.all(cc >= -1e-15) and np.all(cc <= 1 + 1e-15)
+    # one pass by hand, from the list and the kernel values of the last evaluation
+    off, nbr, w = S.offsets, S.nbr, S._wbuf
+    kind, vol, Call = P.arrays["kind"], P.arrays["vol"], P.arrays["C"]
+    for i in range(0, n, 7):
+        js = nbr[off[i]:off[i + 1]]
+        wk = w[off[i]:off[i + 1]]
+        keep = kind[js] == 0
+        num = vol[i] * S.w0 * C[i] + (vol[js] * wk * Call[js])[keep].sum()
+        den = vol[i] * S.w0 + (vol[js] * wk)[keep].sum()
+        assert cc[i] == pytest.approx(num / den, rel=1e-12, abs=1e-15)
+        if np.all(Call[js][keep] == C[i]):
+            assert cc[i] == pytest.approx(C[i], abs=1e-14)  # bulk: the sharp colour
+    raw = _drop_cfg(colour_smoothing=0)
+    sim0 = Simulation(validate(raw), comm)
+    assert sim0.model.colour_smoothing == 0 and not sim0.P.has("cc")
+    assert "cc" not in _refreshed_fields(sim0)
+
+
+def test_colour_smoothing_is_hashed_where_it_acts():
+    """A csf checkpoint of an earlier version (sharp colour, no key) is refused by the new
+    default and restarts with colour_smoothing: 0; the diffuse model ignores the key."""
+    from psph.run import physics_hash
+
+    cfg = validate(_drop_cfg())
+    old = copy.deepcopy(cfg)
+    del old["interface"]["colour_smoothing"]
+    assert physics_hash(cfg) != physics_hash(old)
+    off = validate(_drop_cfg(colour_smoothing=0))
+    assert physics_hash(off) == physics_hash(old)
+    raw = CASES["static_drop"].build(10, {"end": 0.01, "model": "diffuse"})
+    di = validate(raw)
+    di_old = copy.deepcopy(di)
+    del di_old["interface"]["colour_smoothing"]
+    assert physics_hash(di) == physics_hash(di_old)
+    assert build_model(di).colour_smoothing == 0
 
 
 def _drop_cfg(N=10, **interface):
