@@ -97,8 +97,8 @@ interface:
   model: csf
   sigma: sigma
   liquid: drop
-  colour_smoothing: 0  # the sharp colour this scene's figures were measured with (docs/validation.md);
-                       # the smoothed default (session 19) is not yet measured here
+  colour_smoothing: 0  # the sharp colour: at 10 per diameter the smoothed default (session 19) is
+                       # wide against the drop: D 0.1445 (+32 % vs Taylor) against 0.1327 (+21 %)
   form: stress
   # (diffuse only; csf ignores it) Cahn-Hilliard mobility M = 0.003 eps^2 / mu_m with eps = h:
   # the code's automatic mobility (the largest the acoustic step allows) dissolves the drop
