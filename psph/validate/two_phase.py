@@ -102,8 +102,9 @@ def _interface(opts, sigma, dx):
         itf["artificial_stress"] = float(opts["artificial_stress"])
     if "normal_smoothing" in opts:
         itf["normal_smoothing"] = _flag(opts["normal_smoothing"])
-    if "colour_smoothing" in opts:
-        itf["colour_smoothing"] = int(opts["colour_smoothing"])
+    if "colour_smoothing" in opts:  # (a non-integer goes on to the schema, which names it)
+        v = opts["colour_smoothing"]
+        itf["colour_smoothing"] = int(v) if isinstance(v, str) and v.strip().isdigit() else v
     return itf
 
 
