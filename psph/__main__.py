@@ -65,7 +65,11 @@ def _validate_parser() -> argparse.ArgumentParser:
     p.add_argument("case", choices=sorted(CASES), help="validation case")
     p.add_argument("--resolution", type=int, action="append", metavar="N",
                    help="particles across the characteristic length (repeatable; default: the case's sweep)")
-    p.add_argument("--json", metavar="FILE", help="write the results as a JSON list")
+    p.add_argument("--json", metavar="FILE", help="write the results as a JSON list (rewritten after each "
+                                                  "resolution, so a later one that fails keeps the earlier ones)")
+    p.add_argument("--progress", type=float, default=60.0, metavar="SECONDS",
+                   help="a progress line (simulated time, steps, wall time, time left) on stderr every "
+                        "SECONDS of wall time; 0: none (default 60)")
     p.add_argument("--model", choices=("csf", "diffuse"),
                    help="two-phase cases: interface model (same as --opt model=...; default csf)")
     p.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
@@ -177,10 +181,22 @@ def cmd_validate(argv) -> int:
     if any(r <= 0 for r in res):
         print("psph validate: error: --resolution must be positive", file=sys.stderr)
         return 2
+    if not args.progress >= 0.0:  # (also NaN)
+        print(f"psph validate: error: --progress must be >= 0 seconds, got {args.progress}", file=sys.stderr)
+        return 2
+    if args.json:  # before the run, not after an hour of it
+        import os
+
+        folder = os.path.dirname(os.path.abspath(args.json))
+        if not os.path.isdir(folder) or not os.access(folder, os.W_OK) or (
+                os.path.exists(args.json) and not os.access(args.json, os.W_OK)):
+            print(f"psph validate: error: --json {args.json}: cannot write there "
+                  f"({'no folder ' + folder if not os.path.isdir(folder) else 'not writable'})", file=sys.stderr)
+            return 2
     results = []
     for N in res:
         try:
-            r = run_case(args.case, N, comm, opts)
+            r = run_case(args.case, N, comm, opts, progress=args.progress or None)
         except ConfigError as e:  # an option value the config refuses (a negative nu, ...)
             print(f"psph validate {args.case}: error: {e}", file=sys.stderr)
             return 2
@@ -194,13 +210,13 @@ def cmd_validate(argv) -> int:
             mt = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in r["metrics"].items())
             print(f"{args.case} N={N}: {r['particles']} particles, {r['steps']} steps, "
                   f"{r['wall_time_s']:.2f} s, {r['particle_steps_per_s']:.3g} particle-steps/s; {mt}", flush=True)
+            if args.json:  # after each resolution: an hour-long run's result survives a later failure
+                with open(args.json, "w") as fh:
+                    json.dump(results, fh, indent=2, default=float)
     if len(results) >= 2 and case.error_metric and comm.rank == 0:
         orders = convergence_orders(results, case.error_metric)
         print(f"observed order of {case.error_metric}: " + ", ".join(
             f"{a['resolution']}->{b['resolution']}: {o:.2f}" for a, b, o in zip(results, results[1:], orders)))
-    if args.json and comm.rank == 0:
-        with open(args.json, "w") as fh:
-            json.dump(results, fh, indent=2, default=float)
     return 0
 
 

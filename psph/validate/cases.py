@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -278,8 +279,10 @@ CASES.update(_TWO_PHASE)
 CASES.update(_HARD)
 
 
-def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:
-    """Run one case at resolution N; returns the JSON-ready result object."""
+def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float | None = None) -> dict:
+    """Run one case at resolution N; returns the JSON-ready result object.
+    progress: seconds of wall time between progress lines on stderr (rank 0; None: none),
+    for the long cases (a 3D drop at 40 per diameter runs for an hour or more)."""
     case = CASES[name]
     opts = Options(opts or {})
     raw = case.build(N, opts)
@@ -298,10 +301,14 @@ def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:
         case.observe(sim, history, opts)
     n = sim.n_global()
     t0 = time.perf_counter()
+    t_next = t0 + progress if progress else None
     while sim.t < t_end * (1 - 1e-12) and (max_steps is None or sim.step < max_steps):
         sim.advance(t_end)
         if case.observe and sim.step % case.observe_every == 0:
             case.observe(sim, history, opts)
+        if t_next is not None and comm.rank == 0 and time.perf_counter() >= t_next:
+            t_next += progress
+            _progress_line(name, N, sim.t, t_end, sim.step, time.perf_counter() - t0)
     wall = time.perf_counter() - t0
     if case.observe:
         case.observe(sim, history, opts)
@@ -323,6 +330,15 @@ def run_case(name: str, N: int, comm, opts: dict | None = None) -> dict:
     if series is not None:
         out["series"] = series
     return out
+
+
+def _progress_line(name: str, N: int, t: float, t_end: float, step: int, wall: float) -> None:
+    """One line on stderr: simulated time, steps, wall time, and the wall time left
+    if the remaining simulated time costs what the elapsed did."""
+    frac = t / t_end if t_end > 0 else 1.0
+    left = wall * (1.0 - frac) / frac if frac > 0 else float("nan")
+    print(f"validate {name} N={N}: t = {t:.4g} of {t_end:.4g} ({100 * frac:.0f} %), step {step}, "
+          f"{wall:.0f} s, about {left:.0f} s left", file=sys.stderr, flush=True)
 
 
 def convergence_orders(results: list, metric: str) -> list:

@@ -73,3 +73,39 @@ def test_two_phase_references_record_the_viscosity_their_build_runs():
         nus = {p["mu"] / p["rho0"] for p in phases}
         assert len(nus) == 1, name
         assert case.reference["nu"] == pytest.approx(nus.pop()), name
+
+
+def test_validate_refuses_an_unwritable_json_path_before_running(tmp_path, capsys):
+    # the results were written after the last resolution: a 1-hour run with a typo in the
+    # folder ended in a traceback and lost its figures
+    missing = tmp_path / "no_such_folder" / "out.json"
+    assert main(["validate", "poiseuille", "--resolution", "4", "--json", str(missing)]) == 2
+    err = capsys.readouterr().err
+    assert "--json" in err and "no_such_folder" in err
+    assert not missing.parent.exists()
+
+
+def test_validate_writes_json_after_each_resolution_and_prints_progress(tmp_path, capsys, monkeypatch):
+    import json
+
+    import psph.validate.cases as cases
+
+    out = tmp_path / "r.json"
+    seen = []
+    real = cases.run_case
+
+    def spy(name, N, comm, opts=None, progress=None):
+        if seen:  # the second resolution starts: the first one's result is already on disk
+            assert [r["resolution"] for r in json.loads(out.read_text())] == [4]
+        seen.append((N, progress))
+        return real(name, N, comm, opts, progress=1e-9)  # a progress line after every step
+
+    monkeypatch.setattr(cases, "run_case", spy)
+    assert main(["validate", "couette", "--resolution", "4", "--resolution", "6", "--json", str(out),
+                 "--opt", "end=0.002"]) == 0
+    assert seen == [(4, 60.0), (6, 60.0)]  # the default: a line a minute
+    assert [r["resolution"] for r in json.loads(out.read_text())] == [4, 6]
+    err = capsys.readouterr().err
+    assert "validate couette N=4: t = " in err and "s left" in err
+    assert main(["validate", "couette", "--resolution", "4", "--progress", "-1"]) == 2
+    assert "--progress must be >= 0" in capsys.readouterr().err
