@@ -4,7 +4,7 @@
                           [--max-steps N] [--end-time T] [--walltime 2h]
     python -m psph check CONFIG [--set ...]      validate, print resolved config and estimates
     python -m psph check --reference             print the annotated reference of every key
-    python -m psph validate CASE [--resolution N ...] [--json FILE]
+    python -m psph validate CASE [--resolution N ...] [--json FILE] [--progress SECONDS]
     python -m psph workprecision [--cases ...] [--resolutions ...] [--quick] [--out docs]
     python -m psph compare CONFIG [--models csf,diffuse] [--set-diffuse ...]   both interface models, one report
 
