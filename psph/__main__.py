@@ -72,6 +72,16 @@ def _validate_parser() -> argparse.ArgumentParser:
                         "SECONDS of wall time; 0: none (default 60)")
     p.add_argument("--model", choices=("csf", "diffuse"),
                    help="two-phase cases: interface model (same as --opt model=...; default csf)")
+    p.add_argument("--checkpoint", metavar="DIR",
+                   help="continue from DIR's newest checkpoint of this case if it has one, and write one there "
+                        "every --checkpoint-every seconds, on stopping early and at the end (one resolution)")
+    p.add_argument("--checkpoint-every", type=float, default=600.0, metavar="SECONDS",
+                   help="with --checkpoint: seconds of wall time between checkpoints (default 600)")
+    p.add_argument("--max-steps", type=int, metavar="N",
+                   help="with --checkpoint: stop after N steps of this invocation, checkpointed (exit 75)")
+    p.add_argument("--walltime", metavar="TIME",
+                   help="with --checkpoint: stop before this much wall time (3600, 90m, 2h, HH:MM:SS) is spent, "
+                        "checkpointed (exit 75); the same command continues")
     p.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
                    help="case option, e.g. --opt kernel=cubic_spline --opt h_factor=1.5 --opt end=0.5")
     return p
@@ -164,6 +174,7 @@ def cmd_validate(argv) -> int:
     from .parallel.comm import world
     from .config import ConfigError
     from .validate.cases import CASES, convergence_orders, run_case
+    from .validate.checkpointing import ResumeError
 
     comm = world()
     _setup_logging(comm)
@@ -184,9 +195,40 @@ def cmd_validate(argv) -> int:
     if not args.progress >= 0.0:  # (also NaN)
         print(f"psph validate: error: --progress must be >= 0 seconds, got {args.progress}", file=sys.stderr)
         return 2
-    if args.json:  # before the run, not after an hour of it
-        import os
+    checkpoint = None
+    if args.checkpoint is None and (args.max_steps is not None or args.walltime is not None):
+        print("psph validate: error: --max-steps and --walltime stop a run with a checkpoint: "
+              "give --checkpoint DIR", file=sys.stderr)
+        return 2
+    if args.checkpoint is not None:
+        from .run import InputError, parse_walltime
 
+        err = None
+        if len(res) != 1:
+            err = f"--checkpoint holds one run: give one --resolution (got {len(res)})"
+        elif not args.checkpoint_every > 0.0:
+            err = f"--checkpoint-every must be > 0 seconds, got {args.checkpoint_every}"
+        elif args.max_steps is not None and args.max_steps < 1:
+            err = f"--max-steps must be >= 1, got {args.max_steps}"
+        try:
+            walltime = parse_walltime(args.walltime)
+        except InputError as e:
+            err = err or str(e)
+        if err is None and comm.rank == 0:
+            try:
+                os.makedirs(args.checkpoint, exist_ok=True)
+                if not os.access(args.checkpoint, os.W_OK):
+                    raise PermissionError("not writable")
+            except OSError as e:
+                err = f"--checkpoint {args.checkpoint}: cannot write there ({e.strerror or e})"
+        err = comm.bcast(err)
+        if err:
+            if comm.rank == 0:
+                print(f"psph validate: error: {err}", file=sys.stderr)
+            return 2
+        checkpoint = {"dir": args.checkpoint, "every": args.checkpoint_every, "max_steps": args.max_steps,
+                      "walltime": walltime}
+    if args.json:  # before the run, not after an hour of it
         folder = os.path.dirname(os.path.abspath(args.json))
         if not os.path.isdir(folder) or not os.access(folder, os.W_OK) or (
                 os.path.exists(args.json) and not os.access(args.json, os.W_OK)):
@@ -196,15 +238,21 @@ def cmd_validate(argv) -> int:
     results = []
     for N in res:
         try:
-            r = run_case(args.case, N, comm, opts, progress=args.progress or None)
+            r = run_case(args.case, N, comm, opts, progress=args.progress or None, checkpoint=checkpoint)
         except ConfigError as e:  # an option value the config refuses (a negative nu, ...)
             print(f"psph validate {args.case}: error: {e}", file=sys.stderr)
+            return 2
+        except ResumeError as e:  # (raised on every rank alike)
+            if comm.rank == 0:
+                print(f"psph validate {args.case}: error: {e}", file=sys.stderr)
             return 2
         except ValueError as e:
             if not str(e).startswith(f"validate {args.case}: option"):
                 raise
             print(f"psph {e}", file=sys.stderr)  # (before any step: every rank refuses alike)
             return 2
+        if r is None:  # stopped early, checkpointed (run_case said where)
+            return 75
         results.append(r)
         if comm.rank == 0:
             mt = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in r["metrics"].items())

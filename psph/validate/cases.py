@@ -279,10 +279,17 @@ CASES.update(_TWO_PHASE)
 CASES.update(_HARD)
 
 
-def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float | None = None) -> dict:
-    """Run one case at resolution N; returns the JSON-ready result object.
+def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float | None = None,
+             checkpoint: dict | None = None) -> dict | None:
+    """Run one case at resolution N; returns the JSON-ready result object, or None
+    when the run stopped early with a checkpoint written (checkpoint's max_steps or
+    walltime).
     progress: seconds of wall time between progress lines on stderr (rank 0; None: none),
-    for the long cases (a 3D drop at 40 per diameter runs for an hour or more)."""
+    for the long cases (a 3D drop at 40 per diameter runs for an hour or more).
+    checkpoint: {"dir": folder, "every": seconds or None, "max_steps": int or None,
+    "walltime": seconds or None}: continue from the folder's newest checkpoint of this
+    case if there is one, and write one there every `every` s, on stopping and at the end
+    (psph/validate/checkpointing.py)."""
     case = CASES[name]
     opts = Options(opts or {})
     raw = case.build(N, opts)
@@ -293,12 +300,30 @@ def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float 
                          f" (it reads: {', '.join(sorted(opts.read))})")
     opts = dict(opts)
     cfg = validate(raw, source=f"<validate {name}>")
-    sim = Simulation(cfg, comm)
+    history: list = []
+    wall_before, segments, resumed = 0.0, 1, None
+    if checkpoint is not None:
+        from . import checkpointing
+
+        key = checkpointing.case_key(name, N, opts, cfg)
+        found = checkpointing.load(comm, checkpoint["dir"], key)
+        schedule = checkpointing.Schedule(comm, checkpoint.get("every"), checkpoint.get("max_steps"),
+                                          checkpoint.get("walltime"))
+    if checkpoint is not None and found is not None:
+        particles, meta = found
+        sim = Simulation(cfg, comm, particles=particles, state=meta["state"])
+        history = [tuple(h) for h in meta["history"]]
+        wall_before, segments = float(meta["wall_time_s"]), int(meta["segments"]) + 1
+        resumed = {"path": meta["path"], "step": sim.step, "t": sim.t}
+        if comm.rank == 0:
+            print(f"validate {name} N={N}: continuing from {meta['path']} (step {sim.step}, t = {sim.t:.6g})",
+                  file=sys.stderr, flush=True)
+    else:
+        sim = Simulation(cfg, comm)
+        if case.observe:
+            case.observe(sim, history, opts)
     t_end = cfg["time"]["end"]
     max_steps = cfg["time"]["max_steps"]
-    history: list = []
-    if case.observe:
-        case.observe(sim, history, opts)
     n = sim.n_global()
     t0 = time.perf_counter()
     t_next = t0 + progress if progress else None
@@ -308,8 +333,20 @@ def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float 
             case.observe(sim, history, opts)
         if t_next is not None and comm.rank == 0 and time.perf_counter() >= t_next:
             t_next += progress
-            _progress_line(name, N, sim.t, t_end, sim.step, time.perf_counter() - t0)
-    wall = time.perf_counter() - t0
+            _progress_line(name, N, sim.t, t_end, sim.step, wall_before + time.perf_counter() - t0)
+        if checkpoint is not None:
+            write, stop = schedule.after_step()
+            if write:
+                path = checkpointing.save(comm, checkpoint["dir"], sim, key, history,
+                                          wall_before + time.perf_counter() - t0, segments)
+            if stop:
+                if comm.rank == 0:
+                    print(f"validate {name} N={N}: stopped at step {sim.step}, t = {sim.t:.6g} of {t_end:.6g}; "
+                          f"checkpoint {path}: run the same command again to continue", file=sys.stderr, flush=True)
+                return None
+    wall = wall_before + time.perf_counter() - t0
+    if checkpoint is not None:  # (before the closing sample: a continuation must not see it twice)
+        checkpointing.save(comm, checkpoint["dir"], sim, key, history, wall, segments)
     if case.observe:
         case.observe(sim, history, opts)
     metrics = case.measure(sim, history, opts)
@@ -323,6 +360,7 @@ def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float 
         "wall_time_s": wall,
         "particle_steps_per_s": n * sim.step / wall if wall > 0 else 0.0,
         "ranks": comm.size,
+        **({"segments": segments, "resumed_from": resumed} if checkpoint is not None else {}),
         "metrics": metrics,
         "reference": case.reference,
         "options": opts,
