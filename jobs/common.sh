@@ -6,26 +6,40 @@
 #   PSPH_SUBMIT   the command that resubmits this job script
 #   PSPH_WALLTIME the wall-clock budget handed to psph (--walltime)
 # User settings (environment): PSPH_CONFIG (default configs/bubble_hires.yaml, the
-# 3D bubble scene at cluster resolution), PSPH_OUT, PSPH_VENV, PSPH_EXTRA.
+# 3D bubble scene at cluster resolution), PSPH_OUT, PSPH_VENV, PSPH_EXTRA; or
+# PSPH_VALIDATE, the arguments of a validation run instead of a scene, e.g.
+# "static_drop_3d --resolution 40 --model diffuse" (checkpointed in PSPH_OUT, default
+# runs/validate_<case>, its result in PSPH_OUT/result.json).
 set -uo pipefail
 
-config="${PSPH_CONFIG:-configs/bubble_hires.yaml}"
-out="${PSPH_OUT:-runs/$(basename "$config" .yaml)}"
 venv="${PSPH_VENV:-.venv}"
 [[ -f "$venv/bin/activate" ]] && source "$venv/bin/activate"
 
-restart=()
-if compgen -G "$out/checkpoints/ckpt_*.h5" >/dev/null; then
-  restart=(--restart latest)
+if [[ -n "${PSPH_VALIDATE:-}" ]]; then
+  read -r -a vargs <<< "$PSPH_VALIDATE"
+  out="${PSPH_OUT:-runs/validate_${vargs[0]}}"
+  mkdir -p "$out"
+  state="(fresh start)"
+  compgen -G "$out/ckpt_*.h5" >/dev/null && state="(continues from its newest checkpoint)"
+  echo "psph job: validate $PSPH_VALIDATE -> $out $state walltime ${PSPH_WALLTIME}"
+  cmd=(python -m psph validate "${vargs[@]}" --checkpoint "$out" --json "$out/result.json")
+else
+  config="${PSPH_CONFIG:-configs/bubble_hires.yaml}"
+  out="${PSPH_OUT:-runs/$(basename "$config" .yaml)}"
+  restart=()
+  if compgen -G "$out/checkpoints/ckpt_*.h5" >/dev/null; then
+    restart=(--restart latest)
+  fi
+  echo "psph job: $config -> $out ${restart[*]:-(fresh start)} walltime ${PSPH_WALLTIME}"
+  cmd=(python -m psph "$config" --out "$out" "${restart[@]}")
 fi
-echo "psph job: $config -> $out ${restart[*]:-(fresh start)} walltime ${PSPH_WALLTIME}"
 
 # Forward the scheduler's warning signal to the MPI job; psph checkpoints at
 # the next step boundary and exits 75.
 child=0
 trap '[[ $child -ne 0 ]] && kill -USR1 $child 2>/dev/null' USR1 TERM
 # shellcheck disable=SC2086
-$PSPH_LAUNCH python -m psph "$config" --out "$out" "${restart[@]}" --walltime "$PSPH_WALLTIME" ${PSPH_EXTRA:-} &
+$PSPH_LAUNCH "${cmd[@]}" --walltime "$PSPH_WALLTIME" ${PSPH_EXTRA:-} &
 child=$!
 wait $child; rc=$?
 # `wait` returns early (>128) when a trapped signal arrives: wait again.

@@ -8,6 +8,7 @@
 # Long psph runs on Slurm that checkpoint and resubmit themselves until done:
 #   sbatch jobs/slurm.sh                                   (configs/bubble_hires.yaml)
 #   PSPH_CONFIG=configs/<scene>.yaml sbatch jobs/slurm.sh  (any other scene)
+#   PSPH_VALIDATE="static_drop_3d --resolution 40 --model diffuse" sbatch jobs/slurm.sh  (a validation case)
 # Rank count: --ntasks (a restart may use another count). psph gets a wall-time
 # budget 5 minutes short of --time; Slurm also sends USR1 300 s before the end.
 cd "${SLURM_SUBMIT_DIR:-$PWD}"

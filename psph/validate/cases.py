@@ -341,7 +341,8 @@ def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float 
                                           wall_before + time.perf_counter() - t0, segments)
             if stop:
                 if comm.rank == 0:
-                    print(f"validate {name} N={N}: stopped at step {sim.step}, t = {sim.t:.6g} of {t_end:.6g}; "
+                    print(f"validate {name} N={N}: stopped ({schedule.reason}) at step {sim.step}, "
+                          f"t = {sim.t:.6g} of {t_end:.6g}; "
                           f"checkpoint {path}: run the same command again to continue", file=sys.stderr, flush=True)
                 return None
     wall = wall_before + time.perf_counter() - t0

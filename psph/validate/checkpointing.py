@@ -4,7 +4,7 @@ A 3D drop at 40 particles per diameter runs for one to three hours on two
 cores; a batch job's wall-time limit (or a working session) may end first.  With
 a checkpoint folder the run writes the particles and the case's history (the
 samples its metrics are computed from) every `every` seconds of wall time, when
-it stops early (`--max-steps`, `--walltime`) and at its end; the same command
+it stops early (`--max-steps`, `--walltime`, SIGTERM or SIGUSR1) and at its end; the same command
 run again continues from the newest checkpoint, on the same or another rank
 count.  On the same rank count the continued run is the uninterrupted one, bit
 for bit (the particles' own restart, psph/io/checkpoint.py and
@@ -71,18 +71,24 @@ def save(comm, directory, sim, key: dict, history: list, wall: float, segments: 
 
 class Schedule:
     """When to write (every `every` s of wall time) and when to stop early (after
-    `max_steps` steps of this invocation, or when `walltime` s are nearly spent):
-    decided on rank 0 and broadcast, so that every rank takes the same branch."""
+    `max_steps` steps of this invocation, when `walltime` s are nearly spent, or on
+    SIGTERM / SIGUSR1, a batch system's warning: psph/run.py StopFlag).  Each rank
+    decides, and a write or a stop on any rank is one on all (every rank takes the
+    same branch)."""
 
     def __init__(self, comm, every: float | None, max_steps: int | None, walltime: float | None):
+        from ..run import StopFlag
+
         self.comm = comm
         self.every = every
         self.max_steps = max_steps
         self.walltime = walltime
+        self.flag = StopFlag()
         self.t0 = self.last = time.perf_counter()
         self.slowest_step = 0.0
         self.steps = 0
         self._t_step = self.t0
+        self.reason = None
 
     def after_step(self) -> tuple[bool, bool]:
         """(write a checkpoint now, stop now) after one more step."""
@@ -90,12 +96,17 @@ class Schedule:
         self.slowest_step = max(self.slowest_step, now - self._t_step)
         self._t_step = now
         self.steps += 1
-        stop = self.max_steps is not None and self.steps >= self.max_steps
+        reason = self.flag.signal
+        if self.max_steps is not None and self.steps >= self.max_steps:
+            reason = reason or "max-steps"
         # stop while there is time for two more of the slowest steps and the write
         if self.walltime is not None and now - self.t0 + 2.0 * self.slowest_step + 30.0 >= self.walltime:
-            stop = True
-        write = stop or (self.every is not None and now - self.last >= self.every)
-        write, stop = self.comm.bcast((write, stop))
+            reason = reason or "walltime"
+        reasons = [r for r in self.comm.allgather(reason) if r]
+        stop = bool(reasons)
+        write = stop or self.comm.any(self.every is not None and now - self.last >= self.every)
+        if stop:
+            self.reason = reasons[0]
         if write:
             self.last = now
         return write, stop

@@ -38,3 +38,34 @@ def test_job_checkpoints_resubmits_and_finishes(tmp_path, script):
     assert "--restart latest" in r.stdout and "run complete" in r.stdout
     assert not marker.exists(), "a finished run must not resubmit"
     assert (out / f"checkpoints/ckpt_{stopped + 4:09d}.h5").exists()
+
+
+@pytest.mark.parametrize("script", ["slurm.sh", "pbs.sh"])
+def test_job_runs_a_validation_case_over_two_jobs(tmp_path, script):
+    """PSPH_VALIDATE: a validation case instead of a scene, checkpointed in PSPH_OUT and
+    continued by the resubmitted job (psph validate --checkpoint)."""
+    import json
+
+    out = tmp_path / "val"
+    marker = tmp_path / "resubmitted"
+    nodefile = tmp_path / "nodes"
+    nodefile.write_text("localhost\nlocalhost\n")
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1",
+           "PSPH_VALIDATE": "static_drop --resolution 10 --opt end=0.03", "PSPH_OUT": str(out),
+           "PSPH_VENV": str(Path(os.sys.executable).parents[1]), "PSPH_WALLTIME": "3600",
+           "PSPH_EXTRA": "--max-steps 6", "PSPH_SUBMIT": f"touch {marker}",
+           "SLURM_SUBMIT_DIR": str(ROOT), "PBS_O_WORKDIR": str(ROOT), "PBS_NODEFILE": str(nodefile)}
+    if script == "slurm.sh":
+        env["PSPH_LAUNCH"] = "mpirun -n 2"
+    r = subprocess.run(["bash", str(ROOT / "jobs" / script)], env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 75, r.stdout + r.stderr[-3000:]
+    assert marker.exists() and "(fresh start)" in r.stdout
+    assert not (out / "result.json").exists()
+    marker.unlink()
+    env.pop("PSPH_EXTRA")
+    r = subprocess.run(["bash", str(ROOT / "jobs" / script)], env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr[-3000:]
+    assert "continues from its newest checkpoint" in r.stdout and not marker.exists()
+    (res,) = json.loads((out / "result.json").read_text())
+    assert res["segments"] == 2 and res["resumed_from"]["step"] == 6 and res["ranks"] == 2
+    assert res["metrics"]["t_end"] == pytest.approx(0.03)
