@@ -94,11 +94,11 @@ def test_validate_writes_json_after_each_resolution_and_prints_progress(tmp_path
     seen = []
     real = cases.run_case
 
-    def spy(name, N, comm, opts=None, progress=None):
+    def spy(name, N, comm, opts=None, progress=None, checkpoint=None):
         if seen:  # the second resolution starts: the first one's result is already on disk
             assert [r["resolution"] for r in json.loads(out.read_text())] == [4]
         seen.append((N, progress))
-        return real(name, N, comm, opts, progress=1e-9)  # a progress line after every step
+        return real(name, N, comm, opts, progress=1e-9, checkpoint=checkpoint)  # a progress line after every step
 
     monkeypatch.setattr(cases, "run_case", spy)
     assert main(["validate", "couette", "--resolution", "4", "--resolution", "6", "--json", str(out),
