@@ -50,11 +50,18 @@ from .state import Particles
 FULL_FORM_VISCOUS_SCALE = 0.6
 
 
-def time_step(model: Model, vmax: float, amax: float, ch_lambda: float = 0.0) -> tuple[float, str]:
+def time_step(model: Model, vmax: float, amax: float, ch_lambda: float = 0.0,
+              nu_particles: float = 0.0) -> tuple[float, str]:
+    """(dt, name of the binding limit).  nu_particles: the largest mu_i / rho_i of the
+    fluid particles where the viscosity is per particle (the diffuse interface's mixture
+    rule, Eq. 25: a gas particle whose colour has moved towards the liquid's takes a
+    viscosity well above its phase's at its own, gas, density); the phases' largest
+    kinematic viscosity is the floor."""
     fv = FULL_FORM_VISCOUS_SCALE if model.viscous_full_factor > 0 else 1.0
+    nu = max(model.nu_max, nu_particles)
     limits = {
         "acoustic": model.cfl * model.h / (model.c_max + vmax),
-        "viscous": fv * model.viscous_factor * model.h ** 2 / model.nu_max if model.nu_max > 0 else math.inf,
+        "viscous": fv * model.viscous_factor * model.h ** 2 / nu if nu > 0 else math.inf,
         "force": model.force_factor * math.sqrt(model.h / amax) if amax > 0 else math.inf,
         "dt_max": model.dt_max,
     }
@@ -102,7 +109,8 @@ class MidpointIntegrator:
         vmax = self.comm.max(vmax)
         amax = self.comm.max(amax)
         lam = self.comm.max(solver.ch_lambda) if di else 0.0
-        dt, limit = time_step(model, vmax, amax, lam)
+        nu = self.comm.max(solver.nu_mixture) if di else 0.0
+        dt, limit = time_step(model, vmax, amax, lam, nu)
         if t_end is not None and t + dt > t_end:
             dt = max(t_end - t, 0.0)
         self.last_limit = limit

@@ -115,6 +115,7 @@ class Solver:
         self.refresh_csf = ["cn"] if model.interface == "csf" else []
         self.diffuse = model.interface == "diffuse"
         self.ch_lambda = 0.0  # Gershgorin radius of the SPH Laplacian, last evaluation (diffuse)
+        self.nu_mixture = 0.0  # largest mu_i / rho_i of the real fluid particles, last evaluation (diffuse)
         if self.diffuse:
             # C is transported: the corrector needs the new C on ghosts; walls get their
             # wetting colour after the wall pass; phi (and grad C for the stress) after stage 3b.
@@ -458,6 +459,10 @@ class Solver:
         gas = 1 - liq
         diffuse.mixture_viscosity(n, A["kind"], A["phase"], A["C"], float(m.mu[liq]), float(m.mu[gas]), liq, mu,
                                   self.relax_shift)
+        # for the viscous time-step limit: at a density ratio a gas particle with a colour
+        # towards the liquid's has a viscosity above its phase's at the gas density
+        fl_r = A["kind"][:n_real] == 0
+        self.nu_mixture = float((mu[:n_real][fl_r] / A["rho"][:n_real][fl_r]).max()) if fl_r.any() else 0.0
         # The momentum pass indexes its viscosity and sound-speed tables by this array:
         # the phase for sharp models, here the particle itself (per-particle viscosity).
         index = np.arange(n, dtype=np.int64)

@@ -567,3 +567,36 @@ def test_config_errors(change, key):
     with pytest.raises(ConfigError) as e:
         validate(raw)
     assert key in str(e.value)
+
+
+def test_viscous_limit_takes_the_mixture_viscosity_of_each_particle(comm, monkeypatch):
+    """Eq. 25 gives each particle a viscosity from its colour, at its own density: at
+    1000:1 a gas particle whose colour has moved towards the liquid's (C = 0.5: mu ~ 3.8
+    mu_air at rho_air) is more diffusive than either phase, and the viscous time-step limit
+    must see it (it took the phases' largest mu / rho0 until session 20)."""
+    import psph.integrate as integrate
+
+    sim = Simulation(validate(CASES["bubble_rest"].build(12, {"model": "diffuse"})), comm)
+    P, m = sim.P, sim.model
+    gas = np.flatnonzero((P.real("kind") == 0) & (P.real("phase") != m.liquid))
+    P.real("C")[gas[0]] = 0.5 + sim.solver.relax_shift
+    seen = []
+    real = integrate.time_step
+
+    def spy(model, vmax, amax, lam=0.0, nu=0.0):
+        seen.append(nu)
+        return real(model, vmax, amax, lam, nu)
+
+    monkeypatch.setattr(integrate, "time_step", spy)
+    sim.advance(1.0)
+    mu_l, mu_g = float(m.mu[m.liquid]), float(m.mu[1 - m.liquid])
+    mu_mix = 1.0 / (0.75 / mu_l + 0.25 / mu_g)  # Eq. 25 at c = 0.5
+    # the first evaluation (the step's dt) sees the particle as set
+    rho_g = float(m.rho0[1 - m.liquid])
+    assert seen[0] >= 0.95 * mu_mix / rho_g  # (the particle's summation density: ~ rho0 of air)
+    assert seen[0] > 3.0 * m.nu_max  # mu_mix / rho_gas ~ 3.8 nu_air
+    dt_phases, _ = real(m, 0.0, 0.0)
+    big = 1e3 * m.nu_max  # and the limit uses it: a viscosity large enough binds
+    dt, name = real(m, 0.0, 0.0, 0.0, big)
+    assert name == "viscous" and dt < dt_phases
+    assert dt == pytest.approx(m.viscous_factor * m.h ** 2 / big * (0.6 if m.viscous_full_factor > 0 else 1.0))
