@@ -65,7 +65,7 @@ field "cs"); (3) stays antisymmetric in i, j.
 (3) is antisymmetric in i, j: total momentum is conserved to round-off.  The
 traceless (I/d) form differs from sigma (|n| I - n n / |n|) by an isotropic
 part, which only shifts the pressure inside the interface layer: down by about
-sigma |n| / 2, so scenes need a background pressure that keeps p > 0 there
+sigma |n| (d - 1) / d (half of it in 2D, two thirds in 3D), so scenes need a background pressure that keeps p > 0 there
 (docs/model.md).
 
 ``curvature``: the CSF body force of Brackbill et al. (1992) / Morris (2000),

@@ -34,7 +34,7 @@ so sum_i dC_i/dt = 0 pair by pair: the sum of C is conserved to round-off
 (the issue's 1e-10) on any rank count.  Walls are left out of (3): no flux of
 phi through a wall (paper Eq. 22).
 
-Capillary force (``interface.force``):
+Capillary force (``interface.form``):
 
     stress     the Korteweg stress of the free energy, the momentum-conserving
                pairwise form of paper Eq. 18-20 (-C grad phi = div Pi + grad q):

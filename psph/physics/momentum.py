@@ -11,7 +11,8 @@ and stays stable at density ratio 1000:
 
 The viscous part (``viscosity.form``):
 
-* ``morris`` (default): Morris, Fox & Zhu (1997), the term above; with equal
+* ``morris`` (what the default ``auto`` takes unless the phases' viscosities differ
+  at similar densities): Morris, Fox & Zhu (1997), the term above; with equal
   volumes sum_j m_j (mu_i + mu_j) x_ij . grad W / (rho_i rho_j r^2) v_ij.  By a
   Taylor expansion (grad_i W = F r, sum_j V_j F r_a r_b -> -delta_ab) it
   approximates div(eta grad v): right for one fluid, but where the viscosity
