@@ -496,8 +496,8 @@ class Solver:
         self.ch_lambda = diffuse.force_and_transport(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q,
                                                      A["C"], A["phi"], A["rho"], A["vol"], m.kid, m.h, m.dim,
                                                      m.laplacian, stress, m.mobility, a, out)
-        if stress and m.artificial_stress > 0.0:
-            self._artificial_stress(P, f, A["gC"], m.kappa, False, a)
+        if stress and m.artificial_stress > 0.0:  # (the tension of the stress applied above)
+            self._artificial_stress(P, f, A["gC"], m.kappa * m.tension_scale, False, a)
         self.timers.add("diffuse", time.perf_counter() - t0)
         fl_r = A["kind"][:n_real] == 0
         return float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
