@@ -3,7 +3,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: env test test-serial test-mpi check-configs run clean
+.PHONY: env test test-serial test-mpi check-configs clean
 
 env:
 	bash scripts/bootstrap.sh

@@ -23,8 +23,8 @@
 # --restart latest (jobs/README.md):
 #   sbatch jobs/slurm.sh                  (PSPH_CONFIG defaults to this file)
 #   qsub jobs/pbs.sh
-# or by hand: mpirun -n 64 python -m psph configs/bubble_hires.yaml --walltime 3h55m
-#             mpirun -n 64 python -m psph configs/bubble_hires.yaml --restart latest
+# or by hand: mpirun -n 32 python -m psph configs/bubble_hires.yaml --walltime 3h55m
+#             mpirun -n 32 python -m psph configs/bubble_hires.yaml --restart latest
 # Slabs are cut along z (the longest axis, 19 mm): at most ~33 ranks
 # (slab width >= the interaction radius, 0.57 mm); for more ranks set
 # parallel.axis or a taller pool.
