@@ -14,7 +14,9 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
+import math
 import os
+import re
 import signal
 import time
 from pathlib import Path
@@ -89,21 +91,29 @@ class StopFlag:
 
 
 def parse_walltime(text: str | None) -> float | None:
-    """Seconds from '3600', '90m', '2h' or 'HH:MM:SS'."""
+    """Seconds from '3600', '90m', '2h', '3h55m', '1h30m20s' or 'HH:MM:SS' (finite, > 0).
+    ('3h55m', the job scripts' default, was refused until session 20: every batch job
+    with the default budget exited 2 before its first step.)"""
     if text is None:
         return None
-    t = str(text).strip()
-    try:
-        if ":" in t:
-            parts = [float(p) for p in t.split(":")]
-            sec = 0.0
-            for p in parts:
-                sec = sec * 60 + p
-            return sec
-        mult = {"s": 1, "m": 60, "h": 3600}.get(t[-1].lower())
-        return float(t[:-1]) * mult if mult else float(t)
-    except ValueError:
-        raise InputError(f"--walltime: cannot read {text!r} (use seconds, 90m, 2h or HH:MM:SS)") from None
+    t = str(text).strip().lower()
+    num = r"\d+(?:\.\d*)?"
+    sec = None
+    if re.fullmatch(num, t):  # a plain number: seconds
+        sec = float(t)
+    elif re.fullmatch(rf"{num}(?::{num}){{1,2}}", t):  # [HH:]MM:SS
+        sec = 0.0
+        for part in t.split(":"):
+            sec = sec * 60 + float(part)
+    else:  # every part with its unit ('2h30' is refused: 30 minutes or 30 seconds?)
+        m = re.fullmatch(rf"(?:({num})h)?(?:({num})m)?(?:({num})s)?", t)
+        if m and any(m.groups()):
+            h, mi, s_ = (float(g) if g else 0.0 for g in m.groups())
+            sec = 3600 * h + 60 * mi + s_
+    if sec is None or not (0.0 < sec < math.inf):
+        raise InputError(f"--walltime: cannot read {text!r} as a positive time "
+                         f"(use seconds, 90m, 2h, 3h55m or HH:MM:SS)")
+    return sec
 
 
 class Runner:

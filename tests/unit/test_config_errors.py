@@ -1,9 +1,12 @@
 """Bad input: every kind gives exit code 2, a message naming the key, and writes nothing."""
 import textwrap
+from pathlib import Path
 
 import pytest
 
 from psph.__main__ import main
+
+ROOT = Path(__file__).resolve().parents[2]
 
 GOOD = textwrap.dedent("""\
     name: tiny
@@ -139,6 +142,21 @@ def test_bad_walltime(tmp_path, capsys):
     cfg = _write(tmp_path, GOOD)
     assert main([str(cfg), "--out", str(tmp_path / "o"), "--walltime", "soon"]) == 2
     assert "--walltime" in capsys.readouterr().err
+
+
+def test_walltime_forms_the_job_scripts_and_users_write():
+    """'3h55m' is the job scripts' default (PSPH_WALLTIME): it was refused until session 20,
+    so every batch job with the default budget exited 2 before its first step."""
+    from psph.run import InputError, parse_walltime
+
+    for text, sec in [("3600", 3600), ("90m", 5400), ("2h", 7200), ("3h55m", 14100), ("1h30m20s", 5420),
+                      ("03:55:00", 14100), ("55:00", 3300), ("1.5h", 5400), ("40s", 40), ("2H", 7200)]:
+        assert parse_walltime(text) == sec, text
+    for text in ["", "soon", "0", "-5", "nan", "inf", "h", "3h55x", "1::2", "2h30"]:
+        with pytest.raises(InputError, match="--walltime"):
+            parse_walltime(text)
+    default = (ROOT / "jobs" / "slurm.sh").read_text()
+    assert 'PSPH_WALLTIME="${PSPH_WALLTIME:-3h55m}"' in default  # (the form tested above)
 
 
 def test_unknown_output_field(tmp_path, capsys):

@@ -63,6 +63,7 @@ def test_job_runs_a_validation_case_over_two_jobs(tmp_path, script):
     assert not (out / "result.json").exists()
     marker.unlink()
     env.pop("PSPH_EXTRA")
+    env.pop("PSPH_WALLTIME")  # the scripts' default budget, 3h55m (refused until session 20)
     r = subprocess.run(["bash", str(ROOT / "jobs" / script)], env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr[-3000:]
     assert "continues from its newest checkpoint" in r.stdout and not marker.exists()
