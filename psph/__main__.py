@@ -228,12 +228,18 @@ def cmd_validate(argv) -> int:
             return 2
         checkpoint = {"dir": args.checkpoint, "every": args.checkpoint_every, "max_steps": args.max_steps,
                       "walltime": walltime}
-    if args.json:  # before the run, not after an hour of it
-        folder = os.path.dirname(os.path.abspath(args.json))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK) or (
-                os.path.exists(args.json) and not os.access(args.json, os.W_OK)):
-            print(f"psph validate: error: --json {args.json}: cannot write there "
-                  f"({'no folder ' + folder if not os.path.isdir(folder) else 'not writable'})", file=sys.stderr)
+    if args.json:  # before the run, not after an hour of it (rank 0 writes it: its verdict for all)
+        err = None
+        if comm.rank == 0:
+            folder = os.path.dirname(os.path.abspath(args.json))
+            if not os.path.isdir(folder) or not os.access(folder, os.W_OK) or (
+                    os.path.exists(args.json) and not os.access(args.json, os.W_OK)):
+                err = (f"--json {args.json}: cannot write there "
+                       f"({'no folder ' + folder if not os.path.isdir(folder) else 'not writable'})")
+        err = comm.bcast(err)
+        if err:
+            if comm.rank == 0:
+                print(f"psph validate: error: {err}", file=sys.stderr)
             return 2
     results = []
     for N in res:
@@ -246,8 +252,21 @@ def cmd_validate(argv) -> int:
             if comm.rank == 0:
                 print(f"psph validate {args.case}: error: {e}", file=sys.stderr)
             return 2
-        except ValueError as e:
-            if not str(e).startswith(f"validate {args.case}: option"):
+        except Exception as e:  # classified as for a scene run (cmd_run)
+            from .io.snapshot import OutputError
+            from .parallel.decomposition import DecompositionError
+            from .simulation import SimulationError
+
+            if isinstance(e, (OutputError, DecompositionError)):
+                if comm.rank == 0:
+                    print(f"psph validate {args.case}: error: {e}", file=sys.stderr)
+                return 2
+            if isinstance(e, SimulationError):
+                if comm.rank == 0:
+                    print(f"psph validate {args.case}: error: {e}"
+                          f"{' (the last checkpoint is kept)' if checkpoint else ''}", file=sys.stderr)
+                return 3
+            if not (isinstance(e, ValueError) and str(e).startswith(f"validate {args.case}: option")):
                 raise
             print(f"psph {e}", file=sys.stderr)  # (before any step: every rank refuses alike)
             return 2

@@ -315,9 +315,17 @@ def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float 
         history = [tuple(h) for h in meta["history"]]
         wall_before, segments = float(meta["wall_time_s"]), int(meta["segments"]) + 1
         resumed = {"path": meta["path"], "step": sim.step, "t": sim.t}
+        if sim.t > cfg["time"]["end"] * (1 + 1e-12):  # (measured at its t, not at the end asked for)
+            raise checkpointing.ResumeError(f"--checkpoint: {meta['path']} is at t = {sim.t:.6g}, past the end "
+                                            f"asked for ({cfg['time']['end']:.6g}): raise end or use another folder")
         if comm.rank == 0:
             print(f"validate {name} N={N}: continuing from {meta['path']} (step {sim.step}, t = {sim.t:.6g})",
                   file=sys.stderr, flush=True)
+            from .. import __version__
+
+            if meta.get("psph_version") != __version__:
+                print(f"validate {name} N={N}: warning: the checkpoint was written by psph "
+                      f"{meta.get('psph_version')}, this is {__version__}", file=sys.stderr, flush=True)
     else:
         sim = Simulation(cfg, comm)
         if case.observe:
@@ -336,6 +344,8 @@ def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float 
             _progress_line(name, N, sim.t, t_end, sim.step, wall_before + time.perf_counter() - t0)
         if checkpoint is not None:
             write, stop = schedule.after_step()
+            if sim.t >= t_end * (1 - 1e-12) or (max_steps is not None and sim.step >= max_steps):
+                break  # done: the closing write and the figures below, not a stop
             if write:
                 path = checkpointing.save(comm, checkpoint["dir"], sim, key, history,
                                           wall_before + time.perf_counter() - t0, segments)

@@ -39,22 +39,41 @@ def case_key(name: str, N: int, opts: dict, cfg: dict) -> dict:
 
 def load(comm, directory, key: dict):
     """(particles, meta) of the newest valid checkpoint under `directory`, or None if
-    there is none; ResumeError if it is another run's or cannot be read."""
-    path = find_latest_checkpoint(comm, directory)
-    if path is None:
+    the folder holds none; ResumeError if it is another run's, or if checkpoint files are
+    there but none verifies (a silent fresh start would overwrite them)."""
+    from ..io.checkpoint import checkpoint_info, list_checkpoints
+
+    files = comm.bcast(len(list_checkpoints(directory)) if comm.rank == 0 else None)
+    if files == 0:
         return None
+    path = find_latest_checkpoint(comm, directory)  # (damaged newer ones are skipped, logged)
+    if path is None:
+        raise ResumeError(f"--checkpoint: none of the {files} checkpoint file(s) in {directory} verifies "
+                          f"(damaged or unreadable): move them away to start afresh")
+    verdict = None
+    if comm.rank == 0:  # the key from the header alone, before reading the particles
+        try:
+            theirs = checkpoint_info(path)["meta"].get("validate")
+        except CheckpointError as e:
+            theirs = {"error": str(e)}
+        if theirs != key:
+            if theirs is None:
+                what = "not a validation checkpoint (a scene's?)"
+            elif "error" in theirs:
+                what = f"unreadable ({theirs['error']})"
+            else:
+                what = (f"case {theirs.get('case')} at resolution {theirs.get('resolution')} with options "
+                        f"{theirs.get('opts')}" + (" (another physical setup)" if theirs.get("physics_hash") !=
+                                                   key["physics_hash"] else ""))
+            verdict = (f"--checkpoint: {path} is {what}, not {key['case']} at resolution {key['resolution']} "
+                       f"with options {key['opts']}: use another folder")
+    verdict = comm.bcast(verdict)
+    if verdict:
+        raise ResumeError(verdict)
     try:
         particles, meta = read_checkpoint(comm, path)
     except CheckpointError as e:
         raise ResumeError(f"--checkpoint: {e}") from None
-    theirs = meta.get("validate")
-    if theirs != key:
-        what = ("not a validation checkpoint" if theirs is None else
-                f"case {theirs.get('case')} at resolution {theirs.get('resolution')} with options "
-                f"{theirs.get('opts')}" + (" (another physical setup)" if theirs.get("physics_hash") !=
-                                           key["physics_hash"] else ""))
-        raise ResumeError(f"--checkpoint: {path} is {what}, not {key['case']} at resolution {key['resolution']} "
-                          f"with options {key['opts']}: use another folder")
     meta["path"] = path
     return particles, meta
 

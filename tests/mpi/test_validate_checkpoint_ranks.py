@@ -33,9 +33,11 @@ def test_checkpointed_validation_continues_on_the_same_and_on_another_rank_count
     world.barrier()
     done = run_case("static_drop", 10, world, dict(OPTS), checkpoint={**ck, "max_steps": None})
     assert done["steps"] == straight["steps"] and done["resumed_from"]["step"] == 9
-    for k, v in straight["metrics"].items():
-        if isinstance(v, float) and not math.isnan(v):
-            assert done["metrics"][k] == v, k  # same rank count: bit for bit
+    for k, v in straight["metrics"].items():  # same rank count: bit for bit
+        assert done["metrics"][k] == v or (isinstance(v, float) and math.isnan(v) and math.isnan(done["metrics"][k])), k
+    assert done["series"] == straight["series"]
+    # the 1-rank run did continue the 2-rank checkpoint (not a fresh start that agrees anyway)
+    assert alone["resumed_from"]["step"] == 9 and alone["segments"] == 2 and alone["ranks"] == 1
     assert alone["steps"] == straight["steps"]
     for k in ("laplace_error", "pressure_jump", "R_model"):
         assert alone["metrics"][k] == pytest.approx(straight["metrics"][k], rel=1e-9, abs=1e-12), k

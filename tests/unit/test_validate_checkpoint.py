@@ -2,6 +2,7 @@
 run's figures to the bit (psph/validate/checkpointing.py): the long 3D cases (an hour or
 more at 40 per diameter) can be split over batch jobs or sessions."""
 import math
+from pathlib import Path
 
 import pytest
 
@@ -9,6 +10,8 @@ from psph.__main__ import main
 from psph.parallel.comm import serial
 from psph.validate.cases import run_case
 from psph.validate.checkpointing import ResumeError
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _same(a, b):
@@ -22,17 +25,20 @@ def _same(a, b):
     return a == b
 
 
-@pytest.mark.parametrize("model", ["csf", "diffuse"])
-def test_a_stopped_and_continued_run_is_the_uninterrupted_one(tmp_path, model):
-    opts = {"model": model, "end": 0.03}
+@pytest.mark.parametrize("model, stop, end", [("csf", 9, 0.03), ("diffuse", 9, 0.03), ("csf", 20, 0.07)])
+def test_a_stopped_and_continued_run_is_the_uninterrupted_one(tmp_path, model, stop, end):
+    # stop = 20: the stops fall on the case's sampling steps (observe_every 20), where a
+    # continuation could take a sample twice or lose one
+    opts = {"model": model, "end": end}
     straight = run_case("static_drop", 10, serial(), dict(opts))
-    ck = {"dir": str(tmp_path / "ck"), "every": None, "max_steps": 9, "walltime": None}
+    assert straight["steps"] > 2 * stop
+    ck = {"dir": str(tmp_path / "ck"), "every": None, "max_steps": stop, "walltime": None}
     assert run_case("static_drop", 10, serial(), dict(opts), checkpoint=ck) is None  # stopped early
     first = run_case("static_drop", 10, serial(), dict(opts), checkpoint=ck)  # 9 more steps: still short
     assert first is None
     done = run_case("static_drop", 10, serial(), dict(opts), checkpoint={**ck, "max_steps": None})
-    assert done["steps"] == straight["steps"] > 18
-    assert done["segments"] == 3 and done["resumed_from"]["step"] == 18
+    assert done["steps"] == straight["steps"]
+    assert done["segments"] == 3 and done["resumed_from"]["step"] == 2 * stop
     assert _same(done["metrics"], straight["metrics"])
     assert _same(done["series"], straight["series"])
     # the finished run's checkpoint is there: the same command again reports the same figures
@@ -71,4 +77,48 @@ def test_validate_cli_stops_with_75_and_continues(tmp_path, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("x")
     assert main(["validate", "static_drop", "--resolution", "10", "--checkpoint", str(blocker / "sub")]) == 2
+    assert "cannot write there" in capsys.readouterr().err
+
+
+def test_writing_every_step_and_stopping_on_the_last_one_change_nothing(tmp_path):
+    opts = {"end": 0.03}
+    straight = run_case("static_drop", 10, serial(), dict(opts))
+    ck = {"dir": str(tmp_path / "a"), "every": 1e-9, "max_steps": None, "walltime": None}  # a write every step
+    every = run_case("static_drop", 10, serial(), dict(opts), checkpoint=ck)
+    assert _same(every["metrics"], straight["metrics"]) and _same(every["series"], straight["series"])
+    # a stop asked for on the step that reaches the end is the end: figures, not exit 75
+    last = run_case("static_drop", 10, serial(), dict(opts),
+                    checkpoint={**ck, "dir": str(tmp_path / "b"), "every": None, "max_steps": straight["steps"]})
+    assert last is not None and _same(last["metrics"], straight["metrics"])
+
+
+def test_damaged_foreign_or_finished_checkpoints_are_refused_not_overwritten(tmp_path):
+    from psph.config import load as load_config
+    from psph.run import Runner
+
+    ck = {"dir": str(tmp_path / "ck"), "every": None, "max_steps": 4, "walltime": None}
+    assert run_case("static_drop", 10, serial(), {"end": 0.03}, checkpoint=ck) is None
+    # a run that went past the end now asked for: refused (it would be measured at its own t)
+    assert run_case("static_drop", 10, serial(), {"end": 0.03}, checkpoint={**ck, "max_steps": None})
+    with pytest.raises(ResumeError, match="past the end"):
+        run_case("static_drop", 10, serial(), {"end": 0.001}, checkpoint={**ck, "max_steps": None})
+    # every checkpoint damaged: refused, and the files stay
+    for f in (tmp_path / "ck").glob("ckpt_*.h5"):
+        f.write_bytes(b"not hdf5")
+    with pytest.raises(ResumeError, match="verifies"):
+        run_case("static_drop", 10, serial(), {"end": 0.03}, checkpoint=ck)
+    assert all(f.read_bytes() == b"not hdf5" for f in (tmp_path / "ck").glob("ckpt_*.h5"))
+    # a scene run's checkpoints
+    scene = Runner(load_config(str(ROOT / "configs" / "poiseuille.yaml"), []), serial(),
+                   out_dir=str(tmp_path / "scene"), max_steps=2)
+    assert scene.run() == 0
+    with pytest.raises(ResumeError, match="not a validation checkpoint"):
+        run_case("static_drop", 10, serial(), {"end": 0.03},
+                 checkpoint={**ck, "dir": str(tmp_path / "scene" / "checkpoints")})
+
+
+def test_validate_cli_refuses_a_checkpoint_folder_that_is_a_file(tmp_path, capsys):
+    f = tmp_path / "ck"
+    f.write_text("x")
+    assert main(["validate", "static_drop", "--resolution", "10", "--checkpoint", str(f)]) == 2
     assert "cannot write there" in capsys.readouterr().err
