@@ -29,24 +29,28 @@ fi
 # ---- 1. OS packages ---------------------------------------------------------
 have_os_deps() {
   command -v mpicc >/dev/null && command -v mpirun >/dev/null &&
-    pkg-config --exists "${HDF5_PKGCONFIG_NAME:-hdf5-mpich}" 2>/dev/null &&
-    have_python_build
+    pkg-config --exists "${HDF5_PKGCONFIG_NAME:-hdf5-mpich}" 2>/dev/null
 }
 # venv with pip (python3-venv) and the headers mpi4py and h5py compile against (python3-dev)
 have_python_build() {
   "$py" -c 'import ensurepip, venv, sysconfig, os, sys; sys.exit(not os.path.isfile(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' 2>/dev/null
 }
+apt_install() {  # apt_install PKG...: as root or through sudo, quietly
+  local sudo=""; [[ $(id -u) -ne 0 ]] && sudo="sudo"
+  log "installing $* (apt)"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq && $sudo apt-get install -y -qq "$@" >/dev/null
+}
 if [[ "${PSPH_SKIP_APT:-0}" != 1 ]] && ! have_os_deps; then
   command -v apt-get >/dev/null || die "mpicc/mpirun or parallel HDF5 not found and no apt-get: install MPI and parallel HDF5 (see README, 'Cluster install')"
-  sudo=""; [[ $(id -u) -ne 0 ]] && sudo="sudo"
   pkgs=(mpich libhdf5-mpich-dev pkg-config)
   have_python_build || pkgs+=(python3-venv python3-dev)
-  log "installing ${pkgs[*]} (apt)"
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq "${pkgs[@]}" >/dev/null
+  apt_install "${pkgs[@]}"
+elif [[ "${PSPH_SKIP_APT:-0}" != 1 ]] && ! have_python_build && command -v apt-get >/dev/null; then
+  apt_install python3-venv python3-dev || log "warning: could not install python3-venv python3-dev"
 fi
-have_os_deps || die "MPI compiler wrapper, hdf5 pkg-config entry, or Python's venv/headers still missing after install"
+have_os_deps || die "MPI compiler wrapper or hdf5 pkg-config entry still missing after install"
+have_python_build || log "warning: Python's venv/ensurepip or headers (Python.h) not found; the venv or the mpi4py/h5py builds may fail (apt: python3-venv python3-dev)"
 
 # ---- 2. venv ----------------------------------------------------------------
 "$py" -c 'import sys; sys.exit(sys.version_info < (3, 10))' || die "Python >= 3.10 required ($py is $("$py" --version))"
