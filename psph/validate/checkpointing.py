@@ -106,13 +106,14 @@ class Schedule:
         self.t0 = self.last = time.perf_counter()
         self.slowest_step = 0.0
         self.steps = 0
-        self._t_step = self.t0
+        self._t_step = None  # (the first step is not timed: it follows the setup, and compiles)
         self.reason = None
 
     def after_step(self) -> tuple[bool, bool]:
         """(write a checkpoint now, stop now) after one more step."""
         now = time.perf_counter()
-        self.slowest_step = max(self.slowest_step, now - self._t_step)
+        if self._t_step is not None:
+            self.slowest_step = max(self.slowest_step, now - self._t_step)
         self._t_step = now
         self.steps += 1
         reason = self.flag.signal

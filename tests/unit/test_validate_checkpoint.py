@@ -122,3 +122,20 @@ def test_validate_cli_refuses_a_checkpoint_folder_that_is_a_file(tmp_path, capsy
     f.write_text("x")
     assert main(["validate", "static_drop", "--resolution", "10", "--checkpoint", str(f)]) == 2
     assert "cannot write there" in capsys.readouterr().err
+
+
+def test_schedule_stops_before_the_walltime_and_writes_when_due():
+    import time
+
+    from psph.validate.checkpointing import Schedule
+
+    s = Schedule(serial(), every=None, max_steps=None, walltime=60.0)
+    assert s.after_step() == (False, False)  # 60 s budget, 30 s margin: not yet
+    s = Schedule(serial(), every=None, max_steps=None, walltime=30.2)
+    time.sleep(0.3)
+    assert s.after_step() == (True, True) and s.reason == "walltime"  # stop, with a write
+    s = Schedule(serial(), every=0.05, max_steps=3, walltime=None)
+    assert s.after_step() == (False, False)
+    time.sleep(0.06)
+    assert s.after_step() == (True, False)  # a periodic write, no stop
+    assert s.after_step() == (True, True) and s.reason == "max-steps"
