@@ -45,7 +45,7 @@
 # The +14..21 % is resolution (D falls with N; extrapolated 0.10-0.12),
 # not confinement: Taylor's D within 5 % needs N ~ 25-40 per diameter
 # (a cluster run).  Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10)
-# keep elongating (D 0.59 / 0.61, no breakup): no steady shape at this
+# keep elongating (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
 # runs used the Morris viscous form, since session 8 viscosity.form auto takes
 # the full form at lam != 1 (docs/model.md; not rerun).  Run it:

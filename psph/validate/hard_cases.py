@@ -2,10 +2,11 @@
 with bounded kinetic energy, conserved phase masses (and sum of C for DI).
 
 bubble_rest: an air bubble at rest in water, density ratio 833 (rho 1000 /
-1.2 kg/m^3, mu 1e-3 / 1.8e-5 Pa s), sigma = 0.072 N/m, R = 1 mm, in a
+1.2 kg/m^3, mu 1e-3 / 1.8e-5 Pa s; option rho_air, 1.0 for the issue's ratio
+of exactly 1000), sigma = 0.072 N/m, R = 1 mm, in a
 periodic 2D box of side 4 mm (3D: ``--opt dim=3``, side 3 mm), no gravity,
 run for ``steps`` (default 20,000) steps.  One EOS stiffness B for both
-phases: c_air = c_water sqrt(1000 / 1.2), so the gas sets the step.
+phases: c_air = c_water sqrt(rho_water / rho_air), so the gas sets the step.
 c_water = 10 x the capillary velocity sqrt(sigma / (rho_w R)).  Monaghan
 artificial viscosity alpha = 0.1 (option alpha); diffuse defaults to the
 potential form with p_b = 0.2 sigma / h, csf uses p_b = sigma / h.
@@ -89,7 +90,8 @@ def _bubble_build(N, opts):
     dim = int(opts.get("dim", 2))
     R = 1e-3
     side = 4e-3 if dim == 2 else 3e-3
-    rho_w, rho_a, mu_w, mu_a, sigma = 1000.0, 1.2, 1e-3, 1.8e-5, 0.072
+    rho_w, mu_w, mu_a, sigma = 1000.0, 1e-3, 1.8e-5, 0.072
+    rho_a = float(opts.get("rho_air", 1.2))
     dx = 2.0 * R / N
     h_factor = float(opts.get("h_factor", 1.5))
     u_cap = math.sqrt(sigma / (rho_w * R))
@@ -344,7 +346,7 @@ def _filament_measure(sim, history, opts):
 
 CASES = {
     "bubble_rest": Case(
-        "bubble_rest", "air bubble at rest in water (density ratio 1000, sigma 0.072), R = 1 mm, 20,000 steps",
+        "bubble_rest", "air bubble at rest in water (rho 1000 / 1.2, option rho_air; sigma 0.072), R = 1 mm, 20,000 steps",
         (20,), 16, _bubble_build, _bubble_measure,
         {"R": 1e-3, "rho_water": 1000.0, "rho_air": 1.2, "sigma": 0.072, "dp_2d": 72.0,
          "solution": "fluid at rest; dp = sigma / R (2D)"},

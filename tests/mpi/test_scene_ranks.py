@@ -121,7 +121,8 @@ def test_scene_diagnostics_same_on_one_and_two_ranks(scene):
             speed = float(np.sqrt(2.0 * np.nanmax(ref[:, cols.index("kinetic_energy")] / ref[:, cols.index("mass")])))
             box = float(np.max(np.subtract(cfg["domain"]["hi"], cfg["domain"]["lo"])))
             floors = {**{f"v{a}": speed for a in "xyz"}, **{f"c{a}": box for a in "xyz"}}
-            ok, msg, cols, par = _compare(base / "par" / monitor, base / "ref0" / monitor, steps, floors)
+            ok, msg_m, cols, par = _compare(base / "par" / monitor, base / "ref0" / monitor, steps, floors)
+            msg += "; " + msg_m
         if ok:  # a real comparison: the monitor saw one drop / bubble whose shape or place moved
             n = par[:, cols.index("n_components")]
             ok = bool(np.all(n == 1))
@@ -129,6 +130,7 @@ def test_scene_diagnostics_same_on_one_and_two_ranks(scene):
                                                           rtol=1e-6, atol=0.0)]
             ok = ok and moved == moving
             msg += f"; components {sorted(set(n.tolist()))}, changed {moved} of {moving}"
+        print(f"{scene}: {msg}")  # (the measured deviations: pytest -s)
     ok, msg = world.bcast((ok, msg))
     world.barrier()
     if world.rank == 0:
