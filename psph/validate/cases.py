@@ -292,7 +292,11 @@ def run_case(name: str, N: int, comm, opts: dict | None = None, progress: float 
     (psph/validate/checkpointing.py)."""
     case = CASES[name]
     opts = Options(opts or {})
-    raw = case.build(N, opts)
+    try:
+        raw = case.build(N, opts)
+    except (ValueError, TypeError) as e:  # a value the build cannot read (--opt nu=abc): the CLI's exit 2
+        given = ", ".join(f"{k}={v}" for k, v in dict.items(opts))
+        raise ValueError(f"validate {name}: option value not understood ({e}); given: {given}") from None
     unused = unused_options(opts)
     if unused:
         raise ValueError(f"validate {name}: option(s) {', '.join(unused)} not used by this case"

@@ -57,6 +57,10 @@ def test_validate_refuses_an_option_the_case_does_not_read(capsys):
     # a value the config refuses is a clear error, not a traceback
     assert main(["validate", "static_drop", "--resolution", "6", "--opt", "nu=-1", "--opt", "end=0.001"]) == 2
     assert "must be >= 0" in capsys.readouterr().err
+    # a value that is not a number is named with exit 2, not a ValueError traceback
+    assert main(["validate", "bubble_rest", "--resolution", "12", "--opt", "rho_air=abc", "--opt", "steps=2"]) == 2
+    err = capsys.readouterr().err
+    assert "option value not understood" in err and "'abc'" in err and "rho_air=abc" in err
     # an option the case reads only through its defaults copy (oscillating_drop's nu) is accepted
     assert main(["validate", "oscillating_drop", "--model", "diffuse", "--resolution", "6",
                  "--opt", "nu=0.05", "--opt", "end=0.001"]) == 0
