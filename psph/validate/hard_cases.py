@@ -279,10 +279,15 @@ def _thread_measures(x, drop, dx, lo, hi, periodic):
     L = hi[2] - lo[2]
     xd = x[drop]
     # Neck radius: the area-equivalent radius of the thread's cross-section at z = L/2,
-    # from the count of its particles in the slab |z - L/2| < dx (each one dx^3):
-    # robust against a stray particle, where the outermost particle's radius is not.
-    n_slab = int((np.abs(xd[:, 2] - (lo[2] + 0.5 * L)) < dx).sum())
-    r_neck = math.sqrt(n_slab * dx * dx / (2.0 * math.pi))
+    # from the count of its particles in a slab about z = L/2 (each one dx^3): robust
+    # against a stray particle, where the outermost particle's radius is not.  The
+    # slab's faces lie midway between the start lattice's planes (z = (k + 1/2) dx):
+    # with an even number of spacings along z, |z - L/2| < dx holds two planes; with
+    # an odd number, L/2 is itself a plane and +-dx would be two more, counted or not
+    # by round-off, so the slab is |z - L/2| < 1.5 dx, three planes.
+    half = dx if round(L / dx) % 2 == 0 else 1.5 * dx
+    n_slab = int((np.abs(xd[:, 2] - (lo[2] + 0.5 * L)) < half).sum())
+    r_neck = math.sqrt(n_slab * dx ** 3 / (2.0 * half * math.pi))
     # Pieces of the thread: components holding at least FIL_MIN_PIECE of its particles
     # (a few particles shed from a rough interface are not a breakup).
     sizes = _components(xd, dx, (lo, hi), periodic)

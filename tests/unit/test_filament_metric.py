@@ -54,3 +54,23 @@ def test_a_diffuse_thread_pinched_in_C_is_broken_though_its_labels_remain():
     assert neck_l == np.sqrt((thread & (np.abs(g[:, 2] - 1.0) < dx)).sum() * dx * dx / (2 * np.pi)) > 0.2
     assert _breakup_samples(np.array([1, 1]), np.array([neck_c, neck_c]))[0] == 0
     assert _breakup_samples(np.array([1, 1]), np.array([neck_l, neck_l])).size == 0
+
+
+def test_neck_radius_of_a_lattice_cylinder_for_either_parity_of_the_length():
+    """A straight cylinder on the start lattice has the same neck radius whether the
+    box holds an even or an odd number of spacings along z (at N = 10 the case's
+    length is 45 dx: a slab |z - L/2| < dx then held one plane, giving the radius
+    1/sqrt(2) too small)."""
+    from psph.validate.hard_cases import _thread_measures
+
+    dx, R = 0.02, 0.1  # the case's spacing and R0 at N = 10 (L = 45 dx) and a 44 dx box
+    per = (True, True, True)
+    radii = []
+    for nz in (44, 45):
+        lo, hi = np.zeros(3), np.array([20 * dx, 20 * dx, nz * dx])
+        g = np.stack(np.meshgrid(*[np.arange(n) * dx + dx / 2 for n in (20, 20, nz)], indexing="ij"), -1).reshape(-1, 3)
+        thread = np.hypot(g[:, 0] - 10 * dx, g[:, 1] - 10 * dx) < R
+        per_plane = int((thread & (np.abs(g[:, 2] - g[0, 2]) < 1e-9)).sum())
+        radii.append(_thread_measures(g, thread, dx, lo, hi, per)[0])
+        assert np.isclose(radii[-1], np.sqrt(per_plane * dx * dx / np.pi), rtol=1e-12)
+    assert abs(radii[0] / R - 1) < 0.05 and np.isclose(radii[0], radii[1], rtol=1e-12)
