@@ -1,15 +1,24 @@
 """Hard two-phase cases (issue 5): they must run to the end without blow-up,
 with bounded kinetic energy, conserved phase masses (and sum of C for DI).
 
-bubble_rest: an air bubble at rest in water, density ratio 833 (rho 1000 /
-1.2 kg/m^3, mu 1e-3 / 1.8e-5 Pa s; option rho_air, 1.0 for the issue's ratio
-of exactly 1000), sigma = 0.072 N/m, R = 1 mm, in a
+bubble_rest: an air bubble at rest in water, density ratio 1000 (rho 1000 /
+1.0 kg/m^3, mu 1e-3 / 1.8e-5 Pa s; option rho_air, 1.2 for air's own density,
+833:1, the default of sessions 3-21), sigma = 0.072 N/m, R = 1 mm, in a
 periodic 2D box of side 4 mm (3D: ``--opt dim=3``, side 3 mm), no gravity,
-run for ``steps`` (default 20,000) steps.  One EOS stiffness B for both
+run for ``steps`` (default 20,000) steps; option offset (a fraction of dx) moves the
+bubble off the lattice, one realisation per value, for an ensemble.  One EOS stiffness B for both
 phases: c_air = c_water sqrt(rho_water / rho_air), so the gas sets the step.
 c_water = 10 x the capillary velocity sqrt(sigma / (rho_w R)).  Monaghan
-artificial viscosity alpha = 0.1 (option alpha); diffuse defaults to the
-potential form with p_b = 0.2 sigma / h, csf uses p_b = sigma / h.
+artificial viscosity alpha = 0.1 (option alpha); both models use the stress
+form (diffuse: the momentum-conserving Korteweg stress, as every other case;
+this case's default since session 22) with p_b = sigma / h; ``--opt form=potential`` is the diffuse
+potential form of sessions 9-21 with p_b = 0.2 sigma / h.  Why stress: over six
+realisations at 1000:1 (option offset, N = 12, 20,000 steps) the stress form's
+kinetic energy peaked at 0.013-0.024 of the surface energy in every one and
+decayed; the potential form's stayed at 0.003-0.006 in four and burst in two
+(0.038 at ~10,000 steps; from ~18,000, air 4.5 m/s at step 20,000 and 0.11 of the
+surface energy at ~25,000), and it does not conserve momentum (docs/validation.md,
+"Session 22").
 
 viscous_drop: the square drop of square_drop (side 0.3, sigma = 1, rho = 1)
 with viscosity ratio 100: mu_drop = 1, mu_ambient = 0.01; it must relax to
@@ -91,15 +100,20 @@ def _bubble_build(N, opts):
     R = 1e-3
     side = 4e-3 if dim == 2 else 3e-3
     rho_w, mu_w, mu_a, sigma = 1000.0, 1e-3, 1.8e-5, 0.072
-    rho_a = float(opts.get("rho_air", 1.2))
+    rho_a = float(opts.get("rho_air", 1.0))
     dx = 2.0 * R / N
     h_factor = float(opts.get("h_factor", 1.5))
     u_cap = math.sqrt(sigma / (rho_w * R))
-    c = [side / 2] * dim
+    # Option offset = f: the bubble's centre moved off the lattice by f dx along x and by
+    # frac(f phi) dx along y and z (phi the golden ratio), so that every f in [0, 1) puts
+    # the interface across a different sub-lattice arrangement: one realisation of the
+    # same physical problem each, for an ensemble (the gas at 1000:1 is chaotic enough
+    # that a 2e-16 change moved a 20,000-step end speed by a factor 3, docs/validation.md).
+    f = float(opts.get("offset", 0.0))
+    shift = [f, (f * (1 + math.sqrt(5)) / 2) % 1.0, (f * (1 + math.sqrt(5)) / 2) % 1.0][:dim]
+    c = [side / 2 + s * dx for s in shift]
     shape = {"circle": {"center": c, "radius": R}} if dim == 2 else {"sphere": {"center": c, "radius": R}}
     opts = with_defaults(opts)
-    if opts.get("model") == "diffuse":
-        opts.setdefault("form", "potential")
     # The potential form leaves no pressure dip in the interface: a small background
     # pressure suffices, and p_b / rho_air drives the gas lattice (see docs/model.md).
     pbf = float(opts.get("pb_factor", 0.2 if opts.get("form") == "potential" else PB_FACTOR))
@@ -136,7 +150,11 @@ def _bubble_measure(sim, history, opts):
 
     jump, Re = _jump(x, p, air, sim.model.dx, dim)  # inside the bubble minus outside
     ref = (dim - 1) * sigma / Re
-    jumps = np.array([h[4] for h in history])  # _observe measured it about the water "drop"
+    # The end values are one sample of a noisy gas (an ensemble of offsets at 1000:1, session
+    # 22: the end jump 49-77 Pa for 72, its second-half mean 69-72): the second half's means
+    # are reported beside them.  _observe measured the jump about the bubble.
+    jumps = np.array([h[4] for h in history])
+    ke = np.array([h[OBS + 0] for h in history])
     late = t >= 0.5 * t[-1]
     surface = (2 * math.pi * Re) if dim == 2 else 4 * math.pi * Re ** 2
     speed = np.sqrt((v ** 2).sum(axis=1))
@@ -149,9 +167,12 @@ def _bubble_measure(sim, history, opts):
         "max_speed_water": float(speed[water].max()),
         "kinetic_over_surface_energy_max": out["kinetic_energy_max"] / (sigma * surface),
         "spurious_ca": float(ca[-1]),
+        "pressure_jump_late_mean": float(jumps[late].mean()),
+        "laplace_error_late_mean": float(abs(jumps[late].mean() - ref) / ref),
+        "kinetic_over_surface_energy_late_mean": float(ke[late].mean() / (sigma * surface)),
+        "spurious_ca_late_median": float(np.median(ca[late])),
         "series": series,
     })
-    del jumps, late
     return out
 
 
@@ -351,9 +372,9 @@ def _filament_measure(sim, history, opts):
 
 CASES = {
     "bubble_rest": Case(
-        "bubble_rest", "air bubble at rest in water (rho 1000 / 1.2, option rho_air; sigma 0.072), R = 1 mm, 20,000 steps",
+        "bubble_rest", "air bubble at rest in water (rho 1000 / 1.0, option rho_air; sigma 0.072), R = 1 mm, 20,000 steps",
         (20,), 16, _bubble_build, _bubble_measure,
-        {"R": 1e-3, "rho_water": 1000.0, "rho_air": 1.2, "sigma": 0.072, "dp_2d": 72.0,
+        {"R": 1e-3, "rho_water": 1000.0, "rho_air": 1.0, "sigma": 0.072, "dp_2d": 72.0,
          "solution": "fluid at rest; dp = sigma / R (2D)"},
         observe_every=200, observe=_observe_hard, error_metric="laplace_error"),
     "viscous_drop": Case(

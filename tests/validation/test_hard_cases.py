@@ -18,27 +18,32 @@ def comm():
     return Comm(MPI.COMM_SELF)
 
 
-def test_air_bubble_at_rest_density_ratio_1000_for_20000_steps(comm):
-    """Air in water (rho 1000 / 1.2, sigma 0.072), DI potential form, 20,000 steps.
-    Measured at N = 12 (12 particles per bubble diameter), the defaults since session 18
-    (the bulk colour started at the bubble's Gibbs-Thomson equilibrium, shift -0.058):
-    completed, kinetic energy at most 0.0032 of the surface energy (max 1.42e-6 J, end
-    1.35e-6 J: no start-up transient, a slow rise to a plateau of particle noise), max |u|
-    0.17 m/s in the air and 0.09 m/s in the water at the end, Laplace jump 64 Pa against
-    72 Pa (11 %).  From pure +-1 bulks (equilibrium_start false, sessions 1-17) the bubble
-    dissolved into the water at the start: a transient to 4.8e-5 J (0.107 of the surface
-    energy) that decayed to 0.09 of it, 0.43 / 0.13 m/s at the end, jump 104 Pa (44 %).
-    The end speed in the air is one realisation of a noisy gas: a ~2e-16 change in the
-    kernel values (session 17, since reverted to the bit) gave 3.18 m/s, over the bound;
-    a late-time statistic would make a steadier guard (docs/benchmarks.md, session 17)."""
-    r = run_case("bubble_rest", 12, comm, {"model": "diffuse"})
+@pytest.mark.parametrize("model", ["diffuse", "csf"])
+def test_air_bubble_at_rest_density_ratio_1000_for_20000_steps(comm, model):
+    """Air in water at exactly 1000:1 (rho 1000 / 1.0, sigma 0.072), 20,000 steps, N = 12,
+    the stress form of either model (the case's defaults since session 22).
+    Measured with these defaults (docs/validation.md "Session 22", six realisations per
+    model, option offset): kinetic energy at most 0.013-0.024 of the surface energy (DI)
+    and 0.013-0.017 (CSF), peaking at 5,600-9,400 steps and decaying; max |u| in the air
+    at the end 0.08-0.28 m/s (DI) and 0.5-1.15 m/s (CSF); the second half's mean pressure
+    jump 69-72.5 Pa (DI) and 65-67 Pa (CSF) against 72 Pa.  This realisation (offset 0):
+    DI 0.0235 of the surface energy at step 5,600, 0.26 m/s, late-mean jump 72.7 Pa
+    (0.5 %); CSF 0.0131 at step 7,800, 0.71 m/s, 67.3 Pa (7.0 %).  The diffuse potential
+    form (sessions 9-21) burst in two of six realisations (to 0.038 of the surface energy;
+    from ~18,000 steps, 4.5 m/s in the air at 20,000): that is what the speed bound
+    guards against, besides a blow-up (50-100 m/s; c_air = 85 m/s)."""
+    r = run_case("bubble_rest", 12, comm, {"model": model})
     m = r["metrics"]
     assert r["steps"] == 20000 and m["completed"]
-    assert m["kinetic_over_surface_energy_max"] < 0.02, m  # bounded, well below the surface energy
-    assert m["max_speed_air"] < 2.0, m  # c_air = 89 m/s; the blow-up this guards against reached 50-100 m/s
+    assert m["kinetic_over_surface_energy_max"] < 0.03, m  # bounded, well below the surface energy
+    assert m["max_speed_air"] < 2.0, m
     assert m["phase_mass_drift"] == 0.0
-    assert m["colour_sum_drift"] < 1e-10
-    assert m["pressure_jump"] > 0  # the bubble is compressed
+    # the bubble holds its Laplace pressure: the second half's mean jump (the end value is
+    # one sample of the noisy gas: 49-77 Pa over the ensemble)
+    assert m["laplace_error_late_mean"] < 0.15, m
+    if model == "diffuse":
+        assert m["colour_sum_drift"] < 1e-10
+        assert m["momentum_rel_max"] < 1e-12  # the stress form conserves momentum
 
 
 @pytest.mark.parametrize("model", ["diffuse", "csf"])
