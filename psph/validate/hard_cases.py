@@ -37,12 +37,16 @@ counted over time, and "broken" needs, in two consecutive samples, two or
 more of them or an empty neck slab (one wavelength in the periodic box
 pinches into one drop joined across z = 0 / L; a rough interface sheds a few
 particles now and then: that is no breakup); the neck radius is the area-equivalent radius of the thread's
-cross-section at z = L/2 (its particles in the slab |z - L/2| < dx).  The
+cross-section at z = L/2 (its particles in a slab about z = L/2 of two or
+three whole lattice planes, see _thread_measures).  The
 default start is a thread at rest with the radius R0 (1 + 0.1 cos(2 pi z / L))
 (option shape_amplitude; 0: a straight cylinder) and no velocity (option
 amplitude: the radial velocity above, in units of U_c).  Linear theory (inviscid, equal densities, k R0 = 0.70):
 growth rate 0.31 / t_c, t_c = sqrt(rho R0^3 / sigma): from 0.1 R0 the neck
-reaches the axis after about ln(10) / 0.31 = 7.4 t_c; the case runs 12 t_c.  Options: pb_factor or
+reaches the axis after about ln(10) / 0.31 = 7.4 t_c; the case runs 12 t_c.
+Numerics: the quintic spline at h = 1.8 dx (since session 22; the cubic spline at 1.3 dx
+before).  Measured at N = 12 to 24 t_c (docs/validation.md "Session 22"): DI pinches at
+9.8 t_c; CSF thins to 0.27 R0 (1.6 dx) at 9.4 t_c and stalls there, one piece.  Options: pb_factor or
 background_pressure, tvf, and those of the drop cases.
 """
 from __future__ import annotations
@@ -52,7 +56,7 @@ import math
 import numpy as np
 
 from .cases import Case, _flag, with_defaults
-from .two_phase import OBS, PB_FACTOR, _common, _drop_state, _gather, _interface, _measure, _observe, _square_build
+from .two_phase import H_FACTOR, KERNEL, OBS, PB_FACTOR, _common, _drop_state, _gather, _interface, _measure, _observe, _square_build
 
 
 def _kinetic(sim):
@@ -232,14 +236,16 @@ def _filament_build(N, opts):
     # The thread R(z) = R0 (1 + eps cos(2 pi z / L)): thinnest at z = L/2, where the neck is measured.
     shape = ({"where": f"{R0} * (1 + {eps} * cos(2 * pi * z / {L})) - {rr}"} if eps > 0 else
              {"cylinder": {"center": [c, c, 0.0], "axis": 2, "radius": R0}})
-    h_factor = float(opts.get("h_factor", 1.3))
+    # The quintic at 1.8 dx, as the drop cases since session 16 (until session 22 this
+    # case kept the cubic spline at 1.3 dx: --opt kernel=cubic_spline --opt h_factor=1.3).
+    h_factor = float(opts.get("h_factor", H_FACTOR[3]))
     itf = _interface(opts, sigma, dx)
     itf["liquid"] = "drop"
     return {
         "name": "filament",
         "dim": 3,
         "domain": {"lo": [0.0, 0.0, 0.0], "hi": [side, side, L], "periodic": [True, True, True]},
-        "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", "cubic_spline")},
+        "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", KERNEL)},
         "phases": {"ambient": {"rho0": rho, "mu": mu}, "drop": {"rho0": rho, "mu": mu}},
         "eos": {"sound_speed": float(opts.get("sound_speed", 10.0 * Uc)),
                 "background_pressure": float(opts.get("background_pressure",
