@@ -114,6 +114,8 @@ def _bubble_build(N, opts):
     # same physical problem each, for an ensemble (the gas at 1000:1 is chaotic enough
     # that a 2e-16 change moved a 20,000-step end speed by a factor 3, docs/validation.md).
     f = float(opts.get("offset", 0.0))
+    if not 0.0 <= f < 1.0:  # a larger shift is another f (mod 1) or moves the bubble off the box's centre
+        raise ValueError(f"offset = {f} must lie in [0, 1) (a fraction of dx)")
     shift = [f, (f * (1 + math.sqrt(5)) / 2) % 1.0, (f * (1 + math.sqrt(5)) / 2) % 1.0][:dim]
     c = [side / 2 + s * dx for s in shift]
     shape = {"circle": {"center": c, "radius": R}} if dim == 2 else {"sphere": {"center": c, "radius": R}}

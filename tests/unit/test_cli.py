@@ -61,6 +61,9 @@ def test_validate_refuses_an_option_the_case_does_not_read(capsys):
     assert main(["validate", "bubble_rest", "--resolution", "12", "--opt", "rho_air=abc", "--opt", "steps=2"]) == 2
     err = capsys.readouterr().err
     assert "option value not understood" in err and "'abc'" in err and "rho_air=abc" in err
+    # bubble_rest's offset is a fraction of dx: outside [0, 1) it is refused, naming the value
+    assert main(["validate", "bubble_rest", "--resolution", "12", "--opt", "offset=1.5", "--opt", "steps=2"]) == 2
+    assert "offset = 1.5 must lie in [0, 1)" in capsys.readouterr().err
     # an option the case reads only through its defaults copy (oscillating_drop's nu) is accepted
     assert main(["validate", "oscillating_drop", "--model", "diffuse", "--resolution", "6",
                  "--opt", "nu=0.05", "--opt", "end=0.001"]) == 0
