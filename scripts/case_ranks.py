@@ -43,7 +43,7 @@ def run(case, model, N, ranks, opts, out):
         sys.exit(f"case_ranks.py: {' '.join(cmd)} failed (exit {p.returncode}):\n{p.stderr[-2000:]}")
     with open(out) as f:
         d = json.load(f)
-    return (d[0] if isinstance(d, list) else d), " ".join(cmd[cmd.index("-m") - 1:] if ranks == 1 else cmd)
+    return (d[0] if isinstance(d, list) else d), " ".join(cmd)
 
 
 def scalars(metrics):

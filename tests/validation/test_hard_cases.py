@@ -26,7 +26,10 @@ def test_air_bubble_at_rest_density_ratio_1000_for_20000_steps(comm, model):
     model, option offset): kinetic energy at most 0.013-0.024 of the surface energy (DI)
     and 0.013-0.017 (CSF), peaking at 5,600-9,400 steps and decaying; max |u| in the air
     at the end 0.08-0.28 m/s (DI) and 0.5-1.15 m/s (CSF); the second half's mean pressure
-    jump 69-72.5 Pa (DI) and 65-67 Pa (CSF) against 72 Pa.  This realisation (offset 0):
+    jump 69-73 Pa (DI) and 65-67 Pa (CSF) against 72 Pa.  The kinetic-energy bound is 0.03,
+    not the 0.02 the potential form at 833:1 had here until session 21: the stress form's
+    start-up transient peaks at 0.0235 in this very realisation, as measured before the bound
+    was set; the late-mean Laplace bound replaces the former `pressure_jump > 0`.  This realisation (offset 0):
     DI 0.0235 of the surface energy at step 5,600, 0.26 m/s, late-mean jump 72.7 Pa
     (0.5 %); CSF 0.0131 at step 7,800, 0.71 m/s, 67.3 Pa (7.0 %).  The diffuse potential
     form (sessions 9-21) burst in two of six realisations (to 0.038 of the surface energy;
