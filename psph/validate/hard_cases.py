@@ -207,6 +207,7 @@ def _viscous_measure(sim, history, opts):
 FIL_R0 = 0.1
 FIL_SHAPE = 0.1  # initial radius perturbation eps: R = R0 (1 + eps cos(2 pi z / L))
 FIL_MIN_PIECE = 0.05  # a piece of the broken thread: at least this fraction of its particles
+GROWTH_EPS_MAX = 0.3  # the growth-rate fit: mode amplitudes up to this (linear regime)
 
 
 def _time_opts(opts):
@@ -324,6 +325,76 @@ def _thread_measures(x, drop, dx, lo, hi, periodic):
     return r_neck, ncomp
 
 
+def _bessel_i(nu: int, x: float) -> float:
+    """Modified Bessel function I_nu(x) = (1/pi) int_0^pi exp(x cos t) cos(nu t) dt
+    (the trapezoidal rule on a smooth periodic integrand: exact to round-off)."""
+    t = np.linspace(0.0, math.pi, 2001)
+    y = np.exp(x * np.cos(t)) * np.cos(nu * t)
+    return float((y.sum() - 0.5 * (y[0] + y[-1])) * (t[1] - t[0]) / math.pi)
+
+
+def _bessel_k(nu: int, x: float) -> float:
+    """Modified Bessel function K_nu(x) = int_0^inf exp(-x cosh t) cosh(nu t) dt."""
+    t = np.linspace(0.0, 30.0, 60001)
+    y = np.exp(-x * np.cosh(t)) * np.cosh(nu * t)
+    return float((y.sum() - 0.5 * (y[0] + y[-1])) * (t[1] - t[0]))
+
+
+def rayleigh_growth_rate(kR: float, outer_radius: float = math.inf, density_ratio: float = 1.0) -> float:
+    """Growth rate, in units of 1 / t_c (t_c = sqrt(rho_i R^3 / sigma)), of the varicose mode
+    R (1 + eps cos kz) of an inviscid liquid thread of radius R in an inviscid outer fluid
+    (density rho_o = density_ratio rho_i) filling the space to r = outer_radius (in units
+    of R; a rigid, impermeable cylinder there; inf: unbounded):
+        omega^2 t_c^2 = x (1 - x^2) / (I0(x)/I1(x) + (rho_o/rho_i) (K0(x) + c I0(x)) / (K1(x) - c I1(x))),
+    x = kR, c = K1(x b) / I1(x b), b = outer_radius (c = 0 unbounded: Rayleigh's thread
+    with Tomotika's inviscid outer fluid).  The outer potential K0(kr) + c I0(kr) has no
+    radial flux at r = b.  Unstable for x < 1 only; returns 0 otherwise."""
+    x = float(kR)
+    if not 0.0 < x < 1.0:
+        return 0.0
+    c = 0.0 if math.isinf(outer_radius) else _bessel_k(1, x * outer_radius) / _bessel_i(1, x * outer_radius)
+    inner = _bessel_i(0, x) / _bessel_i(1, x)
+    outer = (_bessel_k(0, x) + c * _bessel_i(0, x)) / (_bessel_k(1, x) - c * _bessel_i(1, x))
+    return math.sqrt(x * (1.0 - x * x) / (inner + density_ratio * outer))
+
+
+def _mode_amplitude(z, vol, frac, L, R0):
+    """eps of the thread's varicose mode from its cross-section area A(z), the liquid
+    volume per length: A = pi R0^2 (1 + eps cos(2 pi z / L))^2 has the first Fourier
+    coefficient 2 pi R0^2 eps exactly (the eps^2 term feeds the mean and the second
+    harmonic), so eps = (2 / L) sum_i V_i f_i cos(2 pi z_i / L) / (2 pi R0^2), f_i the
+    particle's liquid fraction (csf: its label; diffuse: (1 + C) / 2, whose sum the
+    Cahn-Hilliard transport conserves).  Every particle contributes: unlike the neck
+    slab's count it does not move in steps of whole particles."""
+    proj = float((vol * frac * np.cos(2.0 * math.pi * z / L)).sum())
+    return (2.0 / L) * proj / (2.0 * math.pi * R0 ** 2)
+
+
+def fit_growth_rate(t, eps, eps_max: float, rates=None):
+    """omega of eps(t) = A exp(omega t) + B exp(-omega t), the linear mode's general
+    solution (any initial velocity: a thread at rest is A = B), least squares over the
+    samples up to the first with eps > eps_max (the linear regime); omega scanned on a
+    fine grid, A and B linear.  Returns (omega, samples used); nan when fewer than 5."""
+    t = np.asarray(t, float)
+    eps = np.asarray(eps, float)
+    over = np.flatnonzero(eps > eps_max)
+    n = int(over[0]) if over.size else eps.size
+    if n < 5:
+        return float("nan"), n
+    tt, ee = t[:n], eps[:n]
+    span = tt[-1] - tt[0]
+    if rates is None:
+        rates = np.linspace(0.01, 20.0, 4000) / max(span, 1e-300)
+    best, best_w = math.inf, float("nan")
+    for w in rates:
+        M = np.stack([np.exp(w * (tt - tt[0])), np.exp(-w * (tt - tt[0]))], axis=1)
+        coef, *_ = np.linalg.lstsq(M, ee, rcond=None)
+        res = float(((M @ coef - ee) ** 2).sum())
+        if res < best:
+            best, best_w = res, float(w)
+    return best_w, n
+
+
 def _observe_filament(sim, history, opts):
     """Appends (neck radius, pieces, neck radius of the phase labels, their pieces).
 
@@ -338,13 +409,20 @@ def _observe_filament(sim, history, opts):
     x, v, p, m, drop = _drop_state(sim)
     dom = sim.domain
     dx = sim.model.dx
+    P = sim.P
+    fl = P.real("kind") == 0
+    vol = _gather(sim, P.real("m")[fl] / P.real("rho")[fl])[0]
+    L = dom.hi[2] - dom.lo[2]
+    z = x[:, 2] - dom.lo[2]
     labels = _thread_measures(x, drop, dx, dom.lo, dom.hi, dom.periodic)
+    eps_labels = _mode_amplitude(z, vol, drop.astype(float), L, FIL_R0)
     if sim.model.interface == "diffuse":
-        P = sim.P
-        C = _gather(sim, P.real("C")[P.real("kind") == 0])[0]  # C = +1: interface.liquid, the thread
-        history[-1] = history[-1] + _thread_measures(x, C > 0.0, dx, dom.lo, dom.hi, dom.periodic) + labels
+        C = _gather(sim, P.real("C")[fl])[0]  # C = +1: interface.liquid, the thread
+        own = _thread_measures(x, C > 0.0, dx, dom.lo, dom.hi, dom.periodic)
+        eps_own = _mode_amplitude(z, vol, 0.5 * (1.0 + C), L, FIL_R0)
+        history[-1] = history[-1] + own + labels + (eps_own, eps_labels)
     else:
-        history[-1] = history[-1] + labels + labels
+        history[-1] = history[-1] + labels + labels + (eps_labels, eps_labels)
 
 
 def _breakup_samples(ncomp, r_neck) -> np.ndarray:
@@ -362,10 +440,28 @@ def _filament_measure(sim, history, opts):
     ncomp = np.array([h[OBS + 3] for h in history])
     broke = _breakup_samples(ncomp, r_neck)
     tc = math.sqrt(1.0 * FIL_R0 ** 3 / sim.model.sigma)
-    series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist()})
+    eps = np.array([h[OBS + 6] for h in history])
+    series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist(), "mode_amplitude": eps.tolist()})
     if sim.model.interface == "diffuse":  # the phase labels' thread, beside the C > 0 one
-        series.update({"neck_radius_labels": [h[OBS + 4] for h in history], "components_labels": [h[OBS + 5] for h in history]})
+        series.update({"neck_radius_labels": [h[OBS + 4] for h in history], "components_labels": [h[OBS + 5] for h in history],
+                       "mode_amplitude_labels": [h[OBS + 7] for h in history]})
         out["neck_radius_labels_min_over_R0"] = float(min(h[OBS + 4] for h in history) / FIL_R0)
+    # Growth of the varicose mode against linear theory: the fit over the linear regime,
+    # eps up to GROWTH_EPS_MAX (from the start's 0.1), and the inviscid two-fluid rate
+    # for this box (its square cross-section as the cylinder of equal area).
+    dom = sim.domain
+    L = dom.hi[2] - dom.lo[2]
+    side = dom.hi[0] - dom.lo[0]
+    theory = rayleigh_growth_rate(2.0 * math.pi * FIL_R0 / L, side / (math.sqrt(math.pi) * FIL_R0))
+    w, n_fit = fit_growth_rate(t, eps, GROWTH_EPS_MAX)
+    out.update({
+        "mode_amplitude_initial": float(eps[0]),
+        "growth_rate_over_tc": float(w * tc),
+        "growth_rate_theory_over_tc": theory,
+        "growth_rate_error": float(w * tc / theory - 1.0) if theory > 0 else float("nan"),
+        "growth_fit_samples": int(n_fit),
+        "growth_fit_span_over_tc": float((t[n_fit - 1] - t[0]) / tc) if n_fit else 0.0,
+    })
     out.update({
         "broken": bool(broke.size > 0),
         "breakup_time": float(t[broke[0]]) if broke.size else float("nan"),

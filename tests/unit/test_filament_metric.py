@@ -74,3 +74,52 @@ def test_neck_radius_of_a_lattice_cylinder_for_either_parity_of_the_length():
         radii.append(_thread_measures(g, thread, dx, lo, hi, per)[0])
         assert np.isclose(radii[-1], np.sqrt(per_plane * dx * dx / np.pi), rtol=1e-12)
     assert abs(radii[0] / R - 1) < 0.05 and np.isclose(radii[0], radii[1], rtol=1e-12)
+
+
+def test_rayleigh_growth_rate_against_the_published_values():
+    """Rayleigh (1879): an inviscid thread in vacuum grows fastest at kR = 0.697 with
+    omega = 0.3433 sqrt(sigma / (rho R^3)); the Bessel functions against tabulated values."""
+    import math
+
+    from psph.validate.hard_cases import _bessel_i, _bessel_k, rayleigh_growth_rate
+
+    # Abramowitz & Stegun, Table 9.8 (x = 1): I0 1.266066, I1 0.565159, K0 0.421024, K1 0.601907
+    for f, nu, ref in ((_bessel_i, 0, 1.2660659), (_bessel_i, 1, 0.5651591), (_bessel_k, 0, 0.4210244), (_bessel_k, 1, 0.6019072)):
+        assert abs(f(nu, 1.0) - ref) < 1e-7
+    ks = np.linspace(0.5, 0.9, 401)
+    rates = [rayleigh_growth_rate(k, density_ratio=0.0) for k in ks]
+    i = int(np.argmax(rates))
+    assert abs(ks[i] - 0.697) < 2e-3 and abs(rates[i] - 0.3433) < 1e-4
+    assert rayleigh_growth_rate(1.2) == 0.0  # stable: wavelength shorter than the circumference
+    # an outer fluid of the same density slows the mode; a wall around it slows it further
+    x = 2 * math.pi / 9
+    free, walled = rayleigh_growth_rate(x), rayleigh_growth_rate(x, outer_radius=2.0)
+    assert walled < free < rayleigh_growth_rate(x, density_ratio=0.0)
+    assert abs(rayleigh_growth_rate(x, outer_radius=1e3) - free) < 1e-9
+
+
+def test_mode_amplitude_of_a_lattice_thread_and_the_growth_fit():
+    from psph.validate.hard_cases import _mode_amplitude, fit_growth_rate
+
+    dx, R0, eps = 0.005, 0.1, 0.1
+    L, side = 0.9, 0.4
+    axes = [np.arange(int(round(a / dx))) * dx + dx / 2 for a in (side, side, L)]
+    g = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    r = np.hypot(g[:, 0] - side / 2, g[:, 1] - side / 2)
+    inside = r < R0 * (1 + eps * np.cos(2 * np.pi * g[:, 2] / L))
+    vol = np.full(g.shape[0], dx ** 3)
+    assert abs(_mode_amplitude(g[:, 2], vol, inside.astype(float), L, R0) / eps - 1) < 0.02
+    # a straight thread has no mode; a fraction 1/2 everywhere neither
+    straight = (r < R0).astype(float)
+    assert abs(_mode_amplitude(g[:, 2], vol, straight, L, R0)) < 1e-3
+    # the fit: a thread at rest, eps = eps0 cosh(w t), sampled up to eps 0.3
+    w = 9.5
+    t = np.linspace(0.0, 0.3, 61)
+    got, n = fit_growth_rate(t, 0.1 * np.cosh(w * t), 0.3)
+    assert n == int((0.1 * np.cosh(w * t) <= 0.3).sum()) and abs(got / w - 1) < 2e-3
+    # with an initial velocity too (A != B), and a little noise
+    rng = np.random.default_rng(1)
+    e = 0.07 * np.exp(w * t) + 0.03 * np.exp(-w * t) + 1e-4 * rng.standard_normal(t.size)
+    got, _ = fit_growth_rate(t, e, 0.3)
+    assert abs(got / w - 1) < 0.02
+    assert np.isnan(fit_growth_rate(t[:3], e[:3], 0.3)[0])
