@@ -11,7 +11,15 @@ what="${1:-all}"
 rc=0
 if [[ "$what" == all || "$what" == serial ]]; then
   echo "=== serial tests ==="
-  timeout 2400 "$py" -m pytest -q -p no:cacheprovider tests/unit tests/validation
+  # Two workers (pytest-xdist) on the 2-core machines: a module or class stays on one
+  # worker (loadscope), so a module fixture that runs a case once is not run twice.
+  # PSPH_TEST_WORKERS=0 runs in this process.
+  workers="${PSPH_TEST_WORKERS:-2}"
+  par=()
+  if [[ "$workers" != 0 ]] && "$py" -c 'import xdist' 2>/dev/null; then
+    par=(-n "$workers" --dist loadscope)
+  fi
+  timeout 2400 "$py" -m pytest -q -p no:cacheprovider "${par[@]}" --durations=15 tests/unit tests/validation
   s=$?
   [[ $s -eq 5 ]] && echo "serial run collected no tests" >&2
   [[ $s -ne 0 ]] && rc=1

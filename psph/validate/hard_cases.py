@@ -46,7 +46,10 @@ growth rate 0.31 / t_c, t_c = sqrt(rho R0^3 / sigma): from 0.1 R0 the neck
 reaches the axis after about ln(10) / 0.31 = 7.4 t_c; the case runs 12 t_c.
 Numerics: the quintic spline at h = 1.8 dx (since session 22; the cubic spline at 1.3 dx
 before).  Measured at N = 12 to 24 t_c (docs/validation.md "Session 22"): DI pinches at
-9.8 t_c; CSF thins to 0.27 R0 (1.6 dx) at 9.4 t_c and stalls there, one piece.  Options: pb_factor or
+9.8 t_c; CSF thins to 0.27 R0 (1.6 dx) at 9.4 t_c and stalls there, one piece.
+The varicose mode's amplitude eps(t) (_mode_amplitude, every particle) gives its growth
+rate, fitted up to eps = growth_eps_max (option, default 0.15), against the inviscid
+two-fluid linear rate for this box (rayleigh_growth_rate: 0.299 / t_c).  Options: growth_eps_max, pb_factor or
 background_pressure, tvf, and those of the drop cases.
 """
 from __future__ import annotations
@@ -207,7 +210,7 @@ def _viscous_measure(sim, history, opts):
 FIL_R0 = 0.1
 FIL_SHAPE = 0.1  # initial radius perturbation eps: R = R0 (1 + eps cos(2 pi z / L))
 FIL_MIN_PIECE = 0.05  # a piece of the broken thread: at least this fraction of its particles
-GROWTH_EPS_MAX = 0.3  # the growth-rate fit: mode amplitudes up to this (linear regime)
+GROWTH_EPS_MAX = 0.15  # the growth-rate fit: mode amplitudes up to this (option growth_eps_max)
 
 
 def _time_opts(opts):
@@ -228,6 +231,8 @@ def _filament_build(N, opts):
     Uc = math.sqrt(sigma / (rho * R0))
     amp = float(opts.get("amplitude", 0.0)) * Uc
     eps = float(opts.get("shape_amplitude", FIL_SHAPE))
+    if not float(opts.get("growth_eps_max", GROWTH_EPS_MAX)) > 0.0:  # (read by _filament_measure)
+        raise ValueError("growth_eps_max must be > 0 (the mode amplitude up to which the growth is fitted)")
     c = side / 2
     rr = f"sqrt((x - {c})**2 + (y - {c})**2)"
     # u_r = amp cos(2 pi z / L) r / R0 inside (a smooth radial field, zero on the axis),
@@ -447,19 +452,23 @@ def _filament_measure(sim, history, opts):
                        "mode_amplitude_labels": [h[OBS + 7] for h in history]})
         out["neck_radius_labels_min_over_R0"] = float(min(h[OBS + 4] for h in history) / FIL_R0)
     # Growth of the varicose mode against linear theory: the fit over the linear regime,
-    # eps up to GROWTH_EPS_MAX (from the start's 0.1), and the inviscid two-fluid rate
-    # for this box (its square cross-section as the cylinder of equal area).
+    # eps up to growth_eps_max, and the inviscid two-fluid rate for this box (its square
+    # cross-section as the cylinder of equal area).  The measured local rate falls with
+    # the amplitude (0.29 / t_c at eps 0.08, 0.26 at 0.15, 0.23 at 0.3: N = 8, CSF), so the
+    # window is kept short; a small start (shape_amplitude=0.03) gives a long linear range.
     dom = sim.domain
     L = dom.hi[2] - dom.lo[2]
     side = dom.hi[0] - dom.lo[0]
     theory = rayleigh_growth_rate(2.0 * math.pi * FIL_R0 / L, side / (math.sqrt(math.pi) * FIL_R0))
-    w, n_fit = fit_growth_rate(t, eps, GROWTH_EPS_MAX)
+    eps_max = float(opts.get("growth_eps_max", GROWTH_EPS_MAX))
+    w, n_fit = fit_growth_rate(t, eps, eps_max)
     out.update({
         "mode_amplitude_initial": float(eps[0]),
         "growth_rate_over_tc": float(w * tc),
         "growth_rate_theory_over_tc": theory,
         "growth_rate_error": float(w * tc / theory - 1.0) if theory > 0 else float("nan"),
         "growth_fit_samples": int(n_fit),
+        "growth_fit_eps_max": eps_max,
         "growth_fit_span_over_tc": float((t[n_fit - 1] - t[0]) / tc) if n_fit else 0.0,
     })
     out.update({
