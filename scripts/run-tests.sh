@@ -19,7 +19,7 @@ if [[ "$what" == all || "$what" == serial ]]; then
   if [[ "$workers" != 0 ]] && "$py" -c 'import xdist' 2>/dev/null; then
     par=(-n "$workers" --dist loadscope)
   fi
-  timeout 2400 "$py" -m pytest -q -p no:cacheprovider "${par[@]}" --durations=15 tests/unit tests/validation
+  timeout 2400 "$py" -m pytest -q -p no:cacheprovider ${par[@]+"${par[@]}"} --durations=15 tests/unit tests/validation
   s=$?
   [[ $s -eq 5 ]] && echo "serial run collected no tests" >&2
   [[ $s -ne 0 ]] && rc=1

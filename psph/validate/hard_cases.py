@@ -453,9 +453,10 @@ def _filament_measure(sim, history, opts):
         out["neck_radius_labels_min_over_R0"] = float(min(h[OBS + 4] for h in history) / FIL_R0)
     # Growth of the varicose mode against linear theory: the fit over the linear regime,
     # eps up to growth_eps_max, and the inviscid two-fluid rate for this box (its square
-    # cross-section as the cylinder of equal area).  The measured local rate falls with
-    # the amplitude (0.29 / t_c at eps 0.08, 0.26 at 0.15, 0.23 at 0.3: N = 8, CSF), so the
-    # window is kept short; a small start (shape_amplitude=0.03) gives a long linear range.
+    # cross-section as the cylinder of equal area).  The measured local rate falls through
+    # the run (0.27-0.29 / t_c at 1-2 t_c, ~0.23 by eps 0.2-0.25, N = 8-12, both models; with
+    # time, not amplitude: a start at eps 0.027 falls alike), so the window is kept short
+    # (docs/validation.md "Session 24").
     dom = sim.domain
     L = dom.hi[2] - dom.lo[2]
     side = dom.hi[0] - dom.lo[0]
