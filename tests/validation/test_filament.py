@@ -1,7 +1,7 @@
 """The stretched filament at CI size (issue 5, hard case "a stretched filament that
 thins and breaks"): the 3D Rayleigh-Plateau thread of psph/validate/hard_cases.py at
 N = 8 across its diameter (9,216 particles), started at rest with R0 (1 + 0.1 cos kz),
-kR0 = 0.70.  Figures at N = 8, 10, 12: docs/validation.md, "Session 23".
+kR0 = 0.70.  Figures at N = 8, 10, 12: docs/validation.md, "Session 24".
 
 Each model's test is a class of its own so that pytest-xdist (scripts/run-tests.sh,
 --dist loadscope) can put them on different workers.
