@@ -112,6 +112,7 @@ def test_mode_amplitude_of_a_lattice_thread_and_the_growth_fit():
     # a straight thread has no mode; a fraction 1/2 everywhere neither
     straight = (r < R0).astype(float)
     assert abs(_mode_amplitude(g[:, 2], vol, straight, L, R0)) < 1e-3
+    assert abs(_mode_amplitude(g[:, 2], vol, np.full(g.shape[0], 0.5), L, R0)) < 1e-12
     # the fit: a thread at rest, eps = eps0 cosh(w t), sampled up to eps 0.3
     w = 9.5
     t = np.linspace(0.0, 0.3, 61)

@@ -14,7 +14,6 @@ from psph.parallel.comm import Comm
 from psph.validate.cases import run_case
 
 R0, L, SIGMA = 0.1, 0.9, 1.0
-TC = math.sqrt(R0 ** 3 / SIGMA)  # capillary time (rho = 1)
 SURFACE_ENERGY = SIGMA * 2 * math.pi * R0 * L  # the straight thread's
 
 
