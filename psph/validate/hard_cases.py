@@ -18,7 +18,11 @@ kinetic energy peaked at 0.013-0.024 of the surface energy in every one and
 decayed; the potential form's stayed at 0.003-0.006 in four and burst in two
 (0.038 at ~10,000 steps; from ~18,000, air 4.5 m/s at step 20,000 and 0.11 of the
 surface energy at ~25,000), and it does not conserve momentum (docs/validation.md,
-"Session 22").
+"Session 22"; those runs used the cubic spline at 1.5 dx).  Kernel: the bubble scenes'
+Wendland C2 at h = 1.3 dx since session 25 (options kernel, h_factor): over the same six
+offsets its kinetic energy peaks at 0.0013-0.0020 (DI) and 0.0042-0.0075 (CSF) of the
+surface energy, 5-10 times below the cubic's, and the late-mean jump is 70-76 Pa (DI) and
+69-71 Pa (CSF) against 72 (docs/validation.md "Session 25").
 
 viscous_drop: the square drop of square_drop (side 0.3, sigma = 1, rho = 1)
 with viscosity ratio 100: mu_drop = 1, mu_ambient = 0.01; it must relax to
@@ -34,9 +38,12 @@ It thins at z = L/2 and breaks: the thread's particles (csf: its phase;
 diffuse: C > 0, see _observe_filament) form connected components
 (particles closer than 1.5 dx); those holding at least 5 % of its particles are
 counted over time, and "broken" needs, in two consecutive samples, two or
-more of them or an empty neck slab (one wavelength in the periodic box
+more of them, an empty neck slab (one wavelength in the periodic box
 pinches into one drop joined across z = 0 / L; a rough interface sheds a few
-particles now and then: that is no breakup); the neck radius is the area-equivalent radius of the thread's
+particles now and then: that is no breakup), or (since session 25) the largest
+piece no longer spanning the period: a gap along z in it wider than the link
+distance, which also sees a thread cut on both sides of a small satellite drop at
+the neck (_largest_piece_gap); the neck radius is the area-equivalent radius of the thread's
 cross-section at z = L/2 (its particles in a slab about z = L/2 of two or
 three whole lattice planes, see _thread_measures).  The
 default start is a thread at rest with the radius R0 (1 + 0.1 cos(2 pi z / L))
@@ -45,11 +52,14 @@ amplitude: the radial velocity above, in units of U_c).  Linear theory (inviscid
 growth rate 0.31 / t_c, t_c = sqrt(rho R0^3 / sigma): from 0.1 R0 the neck
 reaches the axis after about ln(10) / 0.31 = 7.4 t_c; the case runs 12 t_c.
 Numerics: the quintic spline at h = 1.8 dx (since session 22; the cubic spline at 1.3 dx
-before).  Measured at N = 12 to 24 t_c (docs/validation.md "Session 22"): DI pinches at
-9.8 t_c; CSF thins to 0.27 R0 (1.6 dx) at 9.4 t_c and stalls there, one piece.
+before).  Measured with the defaults (docs/validation.md "Session 25"): cut at 6.93 / <= 9.40 /
+10.24 t_c (DI) and 10.10 / 10.69 / 10.7-15.9 t_c (CSF) at N = 8 / 10 / 12, the CSF thread
+beside a satellite drop; started on the lattice's symmetry planes (offset 0) the CSF thread
+stalled at 1.6 dx, one piece.
 The varicose mode's amplitude eps(t) (_mode_amplitude, every particle) gives its growth
 rate, fitted up to eps = growth_eps_max (option, default 0.15), against the inviscid
-two-fluid linear rate for this box (rayleigh_growth_rate: 0.299 / t_c).  Options: growth_eps_max, pb_factor or
+two-fluid linear rate for this box (rayleigh_growth_rate: 0.299 / t_c).  Options: offset (the thread off
+the lattice's symmetry axes and planes, _filament_build), growth_eps_max, pb_factor or
 background_pressure, tvf, and those of the drop cases.
 """
 from __future__ import annotations
@@ -102,6 +112,9 @@ def _hard_common(sim, history):
 
 
 # --------------------------------------------------------------------------- bubble at rest
+BUBBLE_KERNEL, BUBBLE_H_FACTOR = "wendland_c2", 1.3  # as configs/bubble.yaml
+
+
 def _bubble_build(N, opts):
     dim = int(opts.get("dim", 2))
     R = 1e-3
@@ -109,7 +122,11 @@ def _bubble_build(N, opts):
     rho_w, mu_w, mu_a, sigma = 1000.0, 1e-3, 1.8e-5, 0.072
     rho_a = float(opts.get("rho_air", 1.0))
     dx = 2.0 * R / N
-    h_factor = float(opts.get("h_factor", 1.5))
+    # The bubble scenes' kernel (configs/bubble*.yaml: Wendland C2 at h = 1.3 dx) since
+    # session 25; the cubic spline at 1.5 dx before (--opt kernel=cubic_spline --opt
+    # h_factor=1.5): over the six-offset ensemble it left 5-10 times the kinetic energy in
+    # the gas (docs/validation.md "Session 25").
+    h_factor = float(opts.get("h_factor", BUBBLE_H_FACTOR))
     u_cap = math.sqrt(sigma / (rho_w * R))
     # Option offset = f: the bubble's centre moved off the lattice by f dx along x and by
     # frac(f phi) dx along y and z (phi the golden ratio), so that every f in [0, 1) puts
@@ -132,7 +149,7 @@ def _bubble_build(N, opts):
         "name": "bubble_rest",
         "dim": dim,
         "domain": {"lo": [0.0] * dim, "hi": [side] * dim, "periodic": [True] * dim},
-        "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", "cubic_spline")},
+        "resolution": {"dx": dx, "h_factor": h_factor, "kernel": opts.get("kernel", BUBBLE_KERNEL)},
         "phases": {"water": {"rho0": rho_w, "mu": mu_w}, "air": {"rho0": rho_a, "mu": mu_a}},
         "eos": {"sound_speed": float(opts.get("sound_speed", 10.0 * u_cap)),
                 "background_pressure": pbf * sigma / (h_factor * dx)},
@@ -210,6 +227,7 @@ def _viscous_measure(sim, history, opts):
 FIL_R0 = 0.1
 FIL_SHAPE = 0.1  # initial radius perturbation eps: R = R0 (1 + eps cos(2 pi z / L))
 FIL_MIN_PIECE = 0.05  # a piece of the broken thread: at least this fraction of its particles
+FIL_OFFSET = 0.3  # the thread off the lattice's symmetry planes, in dx (option offset; since session 25)
 GROWTH_EPS_MAX = 0.15  # the growth-rate fit: mode amplitudes up to this (option growth_eps_max)
 
 
@@ -233,17 +251,27 @@ def _filament_build(N, opts):
     eps = float(opts.get("shape_amplitude", FIL_SHAPE))
     if not float(opts.get("growth_eps_max", GROWTH_EPS_MAX)) > 0.0:  # (read by _filament_measure)
         raise ValueError("growth_eps_max must be > 0 (the mode amplitude up to which the growth is fitted)")
+    # Option offset (a fraction f of dx, |f| <= 1; default FIL_OFFSET): the thread off the
+    # lattice's symmetries -- axis at (c + f dx, c + 0.618 f dx), neck at z = L/2 + 0.382 f dx.
+    # At f = 0 (the start of sessions 4-24) the start is mirror-symmetric about x, y, the
+    # diagonals and z = L/2 on the lattice, and the update keeps those symmetries to round-off:
+    # the CSF thread's last ring of particles around the axis then has no way out, and the
+    # thread stalls at 1.6 dx (docs/validation.md "Session 25").
+    sx, sy, sz = _filament_offsets(opts, dx)
     c = side / 2
-    rr = f"sqrt((x - {c})**2 + (y - {c})**2)"
+    cx, cy = c + sx, c + sy
+    rr = f"sqrt((x - {cx})**2 + (y - {cy})**2)"
     # u_r = amp cos(2 pi z / L) r / R0 inside (a smooth radial field, zero on the axis),
     # decaying as R0 / r outside; its divergence is absorbed by the weak compressibility.
-    prof_in = f"{amp} * cos(2 * pi * z / {L}) / {R0}"
-    prof_out = f"{amp} * cos(2 * pi * z / {L}) * {R0} / ({rr})**2"
-    vin = [f"{prof_in} * (x - {c})", f"{prof_in} * (y - {c})", "0"]
-    vout = [f"{prof_out} * (x - {c})", f"{prof_out} * (y - {c})", "0"]
-    # The thread R(z) = R0 (1 + eps cos(2 pi z / L)): thinnest at z = L/2, where the neck is measured.
-    shape = ({"where": f"{R0} * (1 + {eps} * cos(2 * pi * z / {L})) - {rr}"} if eps > 0 else
-             {"cylinder": {"center": [c, c, 0.0], "axis": 2, "radius": R0}})
+    phase = f"cos(2 * pi * (z - {sz}) / {L})"
+    prof_in = f"{amp} * {phase} / {R0}"
+    prof_out = f"{amp} * {phase} * {R0} / ({rr})**2"
+    vin = [f"{prof_in} * (x - {cx})", f"{prof_in} * (y - {cy})", "0"]
+    vout = [f"{prof_out} * (x - {cx})", f"{prof_out} * (y - {cy})", "0"]
+    # The thread R(z) = R0 (1 + eps cos(2 pi (z - sz) / L)): thinnest at z = L/2 + sz, where
+    # the neck is measured.
+    shape = ({"where": f"{R0} * (1 + {eps} * {phase}) - {rr}"} if eps > 0 else
+             {"cylinder": {"center": [cx, cy, 0.0], "axis": 2, "radius": R0}})
     # The quintic at 1.8 dx, as the drop cases since session 16 (until session 22 this
     # case kept the cubic spline at 1.3 dx: --opt kernel=cubic_spline --opt h_factor=1.3).
     h_factor = float(opts.get("h_factor", H_FACTOR[3]))
@@ -266,51 +294,47 @@ def _filament_build(N, opts):
     }
 
 
+def _filament_offsets(opts, dx):
+    """(x, y, z) shifts of the thread's axis and neck for the option offset (see _filament_build)."""
+    f = float(opts.get("offset", FIL_OFFSET))
+    if not abs(f) <= 1.0:
+        raise ValueError(f"offset must be a fraction of dx in [-1, 1], got {f}")
+    return f * dx, 0.618 * f * dx, 0.382 * f * dx
+
+
 def _components(x, dx, box, periodic):
     """Sizes (particle counts) of the connected components of a point set (pairs
     closer than 1.5 dx), periodic."""
-    from ..kernels.neighbours import build_neighbour_list
+    return np.bincount(_component_labels(x, dx, box, periodic)) if x.shape[0] else np.zeros(0, dtype=np.int64)
 
-    if x.shape[0] == 0:
-        return np.zeros(0, dtype=np.int64)
-    # Periodic images by explicit copies near the faces (the set is small).
-    pts = [x]
-    ids = [np.arange(x.shape[0])]
-    r = 1.5 * dx
+
+def _component_labels(x, dx, box, periodic):
+    """Component labels 0..k-1 of a point set, pairs closer than 1.5 dx, joined across the
+    periodic faces (psph.diagnostics.drops.periodic_components)."""
+    from ..diagnostics.drops import periodic_components
+
     lo, hi = box
-    for a in range(x.shape[1]):
-        if not periodic[a]:
-            continue
-        L = hi[a] - lo[a]
-        allp = np.concatenate(pts)
-        allid = np.concatenate(ids)
-        for shift, sel in ((L, allp[:, a] < lo[a] + r), (-L, allp[:, a] > hi[a] - r)):
-            q = allp[sel].copy()
-            q[:, a] += shift
-            pts.append(q)
-            ids.append(allid[sel])
-    P = np.ascontiguousarray(np.concatenate(pts))
-    I = np.concatenate(ids)
-    offsets, nbr = build_neighbour_list(P, P.shape[0], P.shape[0], r)
-    parent = np.arange(x.shape[0])
-
-    def find(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    rows = np.repeat(np.arange(P.shape[0]), np.diff(offsets))
-    for a, b in zip(I[rows], I[nbr]):
-        ra, rb = find(a), find(b)
-        if ra != rb:
-            parent[ra] = rb
-    roots = np.array([find(a) for a in range(x.shape[0])])
-    return np.unique(roots, return_counts=True)[1]
+    return periodic_components(x, 1.5 * dx, lo, hi, periodic)
 
 
-def _thread_measures(x, drop, dx, lo, hi, periodic):
-    """(neck radius, pieces) of the thread made of the particles flagged `drop`."""
+def _largest_piece_gap(z, labels, L):
+    """The widest gap along z (periodic, length L) in the z-coordinates of the largest
+    component: at most the link distance (1.5 dx) while the thread spans the period -- every
+    link of a chain around it moves z by less -- and wider once it is cut anywhere.  A
+    thread that pinches off a satellite at its neck (the inviscid thread does) keeps particles
+    in the neck slab and the satellite is a small piece, so neither the slab nor the count of
+    large pieces sees that breakup; the largest piece's gap does."""
+    if z.size == 0:
+        return float(L)
+    big = labels == np.argmax(np.bincount(labels))
+    zs = np.sort(np.mod(z[big], L))
+    return float(max(np.diff(zs).max(initial=0.0), zs[0] + L - zs[-1]))
+
+
+def _thread_measures(x, drop, dx, lo, hi, periodic, z_shift=0.0):
+    """(neck radius, pieces, the largest piece's z-gap) of the thread made of the particles
+    flagged `drop`; the neck is at z = L/2 + z_shift (the option offset's shift, less than
+    dx / 2)."""
     L = hi[2] - lo[2]
     xd = x[drop]
     # Neck radius: the area-equivalent radius of the thread's cross-section at z = L/2,
@@ -321,13 +345,15 @@ def _thread_measures(x, drop, dx, lo, hi, periodic):
     # an odd number, L/2 is itself a plane and +-dx would be two more, counted or not
     # by round-off, so the slab is |z - L/2| < 1.5 dx, three planes.
     half = dx if round(L / dx) % 2 == 0 else 1.5 * dx
-    n_slab = int((np.abs(xd[:, 2] - (lo[2] + 0.5 * L)) < half).sum())
+    # (A neck shifted by less than dx / 2 keeps the same number of planes in the slab.)
+    n_slab = int((np.abs(xd[:, 2] - (lo[2] + 0.5 * L + z_shift)) < half).sum())
     r_neck = math.sqrt(n_slab * dx ** 3 / (2.0 * half * math.pi))
     # Pieces of the thread: components holding at least FIL_MIN_PIECE of its particles
     # (a few particles shed from a rough interface are not a breakup).
-    sizes = _components(xd, dx, (lo, hi), periodic)
-    ncomp = int((np.asarray(sizes) >= max(8, FIL_MIN_PIECE * xd.shape[0])).sum()) if xd.shape[0] else 0
-    return r_neck, ncomp
+    labels = _component_labels(xd, dx, (lo, hi), periodic)
+    sizes = np.bincount(labels) if xd.shape[0] else np.zeros(0, dtype=np.int64)
+    ncomp = int((sizes >= max(8, FIL_MIN_PIECE * xd.shape[0])).sum()) if xd.shape[0] else 0
+    return r_neck, ncomp, _largest_piece_gap(xd[:, 2] - lo[2], labels, L)
 
 
 def _bessel_i(nu: int, x: float) -> float:
@@ -401,7 +427,8 @@ def fit_growth_rate(t, eps, eps_max: float, rates=None):
 
 
 def _observe_filament(sim, history, opts):
-    """Appends (neck radius, pieces, neck radius of the phase labels, their pieces).
+    """Appends (neck radius, pieces, neck radius of the phase labels, their pieces, mode
+    amplitude, the labels' mode amplitude, the largest piece's z-gap, the labels' one).
 
     The thread is its phase's particles for csf; for diffuse it is the particles
     with C > 0 (C = 0 is the diffuse interface; the DropMonitor's convention): a
@@ -418,24 +445,31 @@ def _observe_filament(sim, history, opts):
     fl = P.real("kind") == 0
     vol = _gather(sim, P.real("m")[fl] / P.real("rho")[fl])[0]
     L = dom.hi[2] - dom.lo[2]
-    z = x[:, 2] - dom.lo[2]
-    labels = _thread_measures(x, drop, dx, dom.lo, dom.hi, dom.periodic)
+    sz = _filament_offsets(opts, dx)[2]
+    z = x[:, 2] - dom.lo[2] - sz  # (the mode's phase: thickest at z = sz)
+    labels = _thread_measures(x, drop, dx, dom.lo, dom.hi, dom.periodic, sz)
     eps_labels = _mode_amplitude(z, vol, drop.astype(float), L, FIL_R0)
     if sim.model.interface == "diffuse":
         C = _gather(sim, P.real("C")[fl])[0]  # C = +1: interface.liquid, the thread
-        own = _thread_measures(x, C > 0.0, dx, dom.lo, dom.hi, dom.periodic)
+        own = _thread_measures(x, C > 0.0, dx, dom.lo, dom.hi, dom.periodic, sz)
         eps_own = _mode_amplitude(z, vol, 0.5 * (1.0 + C), L, FIL_R0)
-        history[-1] = history[-1] + own + labels + (eps_own, eps_labels)
     else:
-        history[-1] = history[-1] + labels + labels + (eps_labels, eps_labels)
+        own = labels
+        eps_own = eps_labels
+    history[-1] = history[-1] + own[:2] + labels[:2] + (eps_own, eps_labels, own[2], labels[2])
 
 
-def _breakup_samples(ncomp, r_neck) -> np.ndarray:
+def _breakup_samples(ncomp, r_neck, gap=None, link=None) -> np.ndarray:
     """Indices of the samples at which the thread counts as broken: in that sample and
     the next, two or more pieces, or no thread particle left in the neck slab (one
     wavelength in a periodic box pinches into ONE drop, joined across z = 0 / L: the
-    piece count alone never sees that breakup).  One bad sample is noise."""
+    piece count alone never sees that breakup), or (given gap and link) the largest
+    piece's z-gap wider than the link distance: it no longer spans the period, cut
+    somewhere -- off the neck, beside a satellite (_largest_piece_gap).  One bad sample
+    is noise."""
     cut = (np.asarray(ncomp) >= 2) | (np.asarray(r_neck, float) <= 0.0)
+    if gap is not None:
+        cut = cut | (np.asarray(gap, float) > link)
     return np.flatnonzero(cut[:-1] & cut[1:]) if cut.size > 1 else np.flatnonzero(cut)
 
 
@@ -443,13 +477,17 @@ def _filament_measure(sim, history, opts):
     t, ca, out, series = _hard_common(sim, history)
     r_neck = np.array([h[OBS + 2] for h in history])
     ncomp = np.array([h[OBS + 3] for h in history])
-    broke = _breakup_samples(ncomp, r_neck)
+    dx = sim.model.dx
+    gap = np.array([h[OBS + 8] for h in history])
+    broke = _breakup_samples(ncomp, r_neck, gap, 1.5 * dx)
     tc = math.sqrt(1.0 * FIL_R0 ** 3 / sim.model.sigma)
     eps = np.array([h[OBS + 6] for h in history])
-    series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist(), "mode_amplitude": eps.tolist()})
+    series.update({"neck_radius": r_neck.tolist(), "components": ncomp.tolist(), "mode_amplitude": eps.tolist(),
+                   "largest_piece_gap": gap.tolist()})
     if sim.model.interface == "diffuse":  # the phase labels' thread, beside the C > 0 one
         series.update({"neck_radius_labels": [h[OBS + 4] for h in history], "components_labels": [h[OBS + 5] for h in history],
-                       "mode_amplitude_labels": [h[OBS + 7] for h in history]})
+                       "mode_amplitude_labels": [h[OBS + 7] for h in history],
+                       "largest_piece_gap_labels": [h[OBS + 9] for h in history]})
         out["neck_radius_labels_min_over_R0"] = float(min(h[OBS + 4] for h in history) / FIL_R0)
     # Growth of the varicose mode against linear theory: the fit over the linear regime,
     # eps up to growth_eps_max, and the inviscid two-fluid rate for this box (its square
@@ -478,6 +516,7 @@ def _filament_measure(sim, history, opts):
         "breakup_time_over_tc": float(t[broke[0]] / tc) if broke.size else float("nan"),
         "capillary_time": tc,
         "neck_radius_min_over_R0": float(r_neck.min() / FIL_R0),
+        "largest_piece_gap_max_over_dx": float(gap.max() / dx),
         "components_final": int(ncomp[-1]),
         "series": series,
     })

@@ -48,8 +48,8 @@ def test_a_diffuse_thread_pinched_in_C_is_broken_though_its_labels_remain():
     C = np.where(thread, 1.0, -1.0)
     C[thread & (np.abs(g[:, 2] - 1.0) < 0.15)] = -0.2  # the pinched neck: C < 0 across it
     per = (True, True, True)
-    neck_c, pieces_c = _thread_measures(g, C > 0, dx, lo, hi, per)
-    neck_l, pieces_l = _thread_measures(g, thread, dx, lo, hi, per)
+    neck_c, pieces_c, _ = _thread_measures(g, C > 0, dx, lo, hi, per)
+    neck_l, pieces_l, _ = _thread_measures(g, thread, dx, lo, hi, per)
     assert neck_c == 0.0 and pieces_c == 1  # one wavelength: joined across z = 0 / L
     assert neck_l == np.sqrt((thread & (np.abs(g[:, 2] - 1.0) < dx)).sum() * dx * dx / (2 * np.pi)) > 0.2
     assert _breakup_samples(np.array([1, 1]), np.array([neck_c, neck_c]))[0] == 0
@@ -124,3 +124,77 @@ def test_mode_amplitude_of_a_lattice_thread_and_the_growth_fit():
     got, _ = fit_growth_rate(t, e, 0.3)
     assert abs(got / w - 1) < 0.02
     assert np.isnan(fit_growth_rate(t[:3], e[:3], 0.3)[0])
+
+
+def test_the_offset_start_moves_the_thread_off_the_lattice_and_the_neck_measure_follows():
+    """Option offset: the thread's axis and neck off the lattice's symmetry planes (at
+    f = 0 the start is mirror-symmetric about x, y and z = L/2 on the lattice); the slab
+    of the neck measure and the mode's phase move with it, so the start still reads as
+    eps0 > 0 with its thinnest slab at the measured neck."""
+    import pytest
+
+    from psph.config import validate
+    from psph.model import build_model
+    from psph.scene import generate
+    from psph.validate.cases import Options
+    from psph.validate.hard_cases import (FIL_R0, _filament_build, _filament_offsets, _mode_amplitude,
+                                          _thread_measures)
+
+    N = 8
+    raw = _filament_build(N, Options({"model": "csf", "offset": "0.3"}))
+    cfg = validate(raw, source="test")
+    m = build_model(cfg)
+    sc = generate(cfg, m)
+    x = sc.data["x"][sc.data["kind"] == 0]
+    drop = sc.data["phase"][sc.data["kind"] == 0] == m.liquid
+    lo, hi = np.asarray(cfg["domain"]["lo"], float), np.asarray(cfg["domain"]["hi"], float)
+    dx = m.dx
+    sx, sy, sz = _filament_offsets({"offset": 0.3}, dx)
+    assert (sx, sy, sz) == pytest.approx((0.3 * dx, 0.1854 * dx, 0.1146 * dx))
+    # the axis: the liquid's centroid in x, y
+    assert x[drop, 0].mean() - 0.5 * hi[0] == pytest.approx(sx, abs=0.1 * dx)
+    assert x[drop, 1].mean() - 0.5 * hi[1] == pytest.approx(sy, abs=0.1 * dx)
+    # no mirror symmetry about the box's centre line any more
+    assert abs(x[drop, 0].mean() - 0.5 * hi[0]) > 0.15 * dx
+    per = (True, True, True)
+    neck, pieces, _ = _thread_measures(x, drop, dx, lo, hi, per, sz)
+    half_turn = x.copy()  # the thread moved by L/2 along z (periodic): its thick part at the slab
+    half_turn[:, 2] = lo[2] + np.mod(x[:, 2] - lo[2] + 0.5 * (hi[2] - lo[2]), hi[2] - lo[2])
+    thick = _thread_measures(half_turn, drop, dx, lo, hi, per, sz)[0]
+    assert pieces == 1 and 0.8 * FIL_R0 < neck < FIL_R0 < thick < 1.2 * FIL_R0
+    vol = np.full(x.shape[0], dx ** 3)
+    eps0 = _mode_amplitude(x[:, 2] - lo[2] - sz, vol, drop.astype(float), hi[2] - lo[2], FIL_R0)
+    assert 0.05 < eps0 < 0.15  # the shape's 0.1 on the lattice
+    with pytest.raises(ValueError, match="offset"):
+        _filament_offsets({"offset": 1.5}, dx)
+
+
+def test_a_thread_cut_beside_a_satellite_is_broken_though_its_neck_slab_is_full():
+    """The inviscid thread pinches off a small satellite drop at its neck: the neck slab keeps
+    the satellite's particles and the satellite is far below 5 % of the thread, so only the
+    largest piece's z-gap (it no longer spans the period) sees the cut.  A one-particle
+    chain still joining the thread is no gap, nor are stray particles."""
+    from psph.validate.hard_cases import _breakup_samples, _component_labels, _largest_piece_gap, _thread_measures
+
+    dx = 0.1
+    lo, hi = np.zeros(3), np.array([1.0, 1.0, 4.0])
+    L = hi[2] - lo[2]
+    g = np.stack(np.meshgrid(*[np.arange(n) * dx + dx / 2 for n in (10, 10, 40)], indexing="ij"), -1).reshape(-1, 3)
+    r = np.hypot(g[:, 0] - 0.5, g[:, 1] - 0.5)
+    zc = np.abs(g[:, 2] - 2.0)
+    main = (r < 0.35) & (zc > 0.65)                      # the drop, joined across z = 0 / L
+    satellite = (r < 0.15) & (zc < 0.25)                 # 16 particles at the neck
+    per = (True, True, True)
+    cut = main | satellite
+    neck, pieces, gap = _thread_measures(g, cut, dx, lo, hi, per)
+    assert neck > 0.0 and pieces == 1  # the slab sees the satellite; 16 of ~2,000 is no piece
+    assert gap > 1.5 * dx
+    assert _breakup_samples(np.array([pieces] * 2), np.array([neck] * 2), np.array([gap] * 2), 1.5 * dx)[0] == 0
+    assert _breakup_samples(np.array([pieces] * 2), np.array([neck] * 2)).size == 0  # the former rule missed it
+    # joined by a chain of the four particles nearest the axis: spans, not broken
+    joined = cut | ((r < 0.08) & (zc <= 0.65))
+    assert _thread_measures(g, joined, dx, lo, hi, per)[2] <= 1.5 * dx
+    # a stray particle far off does not change the largest piece's gap
+    x = np.concatenate([g[joined], [[0.05, 0.05, 2.0]]])
+    labels = _component_labels(x, dx, (lo, hi), per)
+    assert _largest_piece_gap(x[:, 2], labels, L) <= 1.5 * dx

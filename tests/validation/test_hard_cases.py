@@ -21,29 +21,29 @@ def comm():
 @pytest.mark.parametrize("model", ["diffuse", "csf"])
 def test_air_bubble_at_rest_density_ratio_1000_for_20000_steps(comm, model):
     """Air in water at exactly 1000:1 (rho 1000 / 1.0, sigma 0.072), 20,000 steps, N = 12,
-    the stress form of either model (the case's defaults since session 22).
-    Measured with these defaults (docs/validation.md "Session 22", six realisations per
-    model, option offset): kinetic energy at most 0.013-0.024 of the surface energy (DI)
-    and 0.013-0.017 (CSF), peaking at 5,600-9,400 steps and decaying; max |u| in the air
-    at the end 0.08-0.28 m/s (DI) and 0.5-1.15 m/s (CSF); the second half's mean pressure
-    jump 69-73 Pa (DI) and 65-67 Pa (CSF) against 72 Pa.  The kinetic-energy bound is 0.03,
-    not the 0.02 the potential form at 833:1 had here until session 21: the stress form's
-    start-up transient peaks at 0.0235 in this very realisation, as measured before the bound
-    was set; the late-mean Laplace bound replaces the former `pressure_jump > 0`.  This realisation (offset 0):
-    DI 0.0235 of the surface energy at step 5,600, 0.26 m/s, late-mean jump 72.7 Pa
-    (0.5 %); CSF 0.0131 at step 7,800, 0.71 m/s, 67.3 Pa (7.0 %).  The diffuse potential
-    form (sessions 9-21) burst in two of six realisations (to 0.038 of the surface energy;
-    from ~18,000 steps, 4.5 m/s in the air at 20,000): that is what the speed bound
-    guards against, besides a blow-up (50-100 m/s; c_air = 85 m/s)."""
+    the stress form of either model (the case's defaults since session 22) and the bubble
+    scenes' kernel, Wendland C2 at h = 1.3 dx (the case's default since session 25).
+    Measured with these defaults (docs/validation.md "Session 25", six realisations per
+    model, option offset): kinetic energy at most 0.0013-0.0020 of the surface energy (DI)
+    and 0.0042-0.0075 (CSF); max |u| in the air at the end 0.02-0.13 m/s (DI) and
+    0.04-0.18 m/s (CSF); the second half's mean pressure jump 70.2-76.4 Pa (DI) and
+    69.1-71.2 Pa (CSF) against 72 Pa (0.2-6.1 % and 1.2-4.1 %).  This realisation (offset 0):
+    DI 0.0016, 0.02 m/s, 70.2 Pa (3.0 %); CSF 0.0059, 0.04 m/s, 69.5 Pa (3.9 %).  The bounds
+    are about twice the ensemble's worst (they were 0.03, 2 m/s and 15 % with the cubic spline
+    at 1.5 dx, whose gas kept 5-10 times the kinetic energy: 0.013-0.024 of the surface energy,
+    0.08-1.15 m/s, session 22).  The diffuse potential form (sessions 9-21) burst in two of
+    six realisations with the cubic (to 0.038 of the surface energy; from ~18,000 steps,
+    4.5 m/s in the air at 20,000): the speed bound guards against such a burst, besides a
+    blow-up (50-100 m/s; c_air = 85 m/s)."""
     r = run_case("bubble_rest", 12, comm, {"model": model})
     m = r["metrics"]
     assert r["steps"] == 20000 and m["completed"]
-    assert m["kinetic_over_surface_energy_max"] < 0.03, m  # bounded, well below the surface energy
-    assert m["max_speed_air"] < 2.0, m
+    assert m["kinetic_over_surface_energy_max"] < 0.015, m  # bounded, well below the surface energy
+    assert m["max_speed_air"] < 0.5, m
     assert m["phase_mass_drift"] == 0.0
     # the bubble holds its Laplace pressure: the second half's mean jump (the end value is
     # one sample of the noisy gas: 49-77 Pa over the ensemble)
-    assert m["laplace_error_late_mean"] < 0.15, m
+    assert m["laplace_error_late_mean"] < 0.08, m
     if model == "diffuse":
         assert m["colour_sum_drift"] < 1e-10
         assert m["momentum_rel_max"] < 1e-12  # the stress form conserves momentum
