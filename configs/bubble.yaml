@@ -134,7 +134,7 @@ params:
   g: 9.81
   H: 0.012            # water depth above the plate [m]
   Q: 1.667e-6         # air flow rate [m^3/s] (100 cm^3/min)
-  D: 0.002            # orifice diameter [m]
+  D: 0.002            # orifice diameter [m]: the bore, the inflow buffer and the monitor's orifice use D/2
 domain:
   lo: [0.0, 0.0, -0.002]
   hi: [0.009, 0.009, 0.015]
@@ -171,9 +171,9 @@ fluid:
     pressure: "where(z < H, rho_l*g*H, 0.0)"
 walls:
   - shape: {difference: [{box: {lo: [-0.01, -0.01, -0.01], hi: [0.02, 0.02, 0.0]}},
-                         {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.001, axis: 2, lo: -0.01, hi: 0.001}}]}
+                         {cylinder: {center: [0.0045, 0.0045, 0.0], radius: "D/2", axis: 2, lo: -0.01, hi: 0.001}}]}
 inflow:
-  - shape: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.001, axis: 2, lo: -0.002, hi: 0.0}}
+  - shape: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: "D/2", axis: 2, lo: -0.002, hi: 0.0}}
     direction: z+
     phase: air
     flow_rate: Q
@@ -190,7 +190,7 @@ diagnostics:
     enabled: true
     phase: air
     region: {box: {lo: [0.0, 0.0, 0.0], hi: [0.009, 0.009, 0.0115]}}
-    orifice: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: 0.00125, axis: 2, lo: 0.0, hi: 0.0005}}
+    orifice: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: "D/2 + 2.5e-4", axis: 2, lo: 0.0, hi: 0.0005}}
     every: 2.5e-4
     min_detached_volume: 5.0e-9   # 5 mm^3: at Q = 50 cm^3/min a start-up pinch-off of 1.9 mm^3 (potential form, session 9)
     min_separation_time: 1.0e-3   # a pinch-off stays apart (3.25 ms here); the potential form's neck flickers for 0.25-0.5 ms

@@ -106,11 +106,11 @@ interface:
   # docs/validation.md, "Shear drop"); M ~ eps^2 is the sharp-interface scaling.
   mobility: "0.003*h*h/mu_m"
 fluid:
-  # shapes take numbers only (no expressions): centre (LR a / 2, 0, WR a / 2), radius a -- edit with a, LR, WR
-  - shape: {difference: [{all: true}, {sphere: {center: [3.0, 0.0, 2.0], radius: 1.0}}]}
+  # the drop: centre (LR a / 2, 0, WR a / 2), radius a (shape numbers may be expressions of params)
+  - shape: {difference: [{all: true}, {sphere: {center: ["LR*a/2", 0.0, "WR*a/2"], radius: a}}]}
     phase: matrix                # first block: the walls take its phase
     velocity: ["G*y", 0.0, 0.0]
-  - shape: {sphere: {center: [3.0, 0.0, 2.0], radius: 1.0}}
+  - shape: {sphere: {center: ["LR*a/2", 0.0, "WR*a/2"], radius: a}}
     phase: drop
     velocity: ["G*y", 0.0, 0.0]
 walls:

@@ -89,11 +89,11 @@ interface:
   # docs/validation.md, "Shear drop"); M ~ eps^2 is the sharp-interface scaling.
   mobility: "0.003*h*h/mu_m"
 fluid:
-  # shapes take numbers only (no expressions): centre (LR a / 2, 0), radius a -- edit with a or LR
-  - shape: {difference: [{all: true}, {circle: {center: [4.0, 0.0], radius: 1.0}}]}
+  # the drop: centre (LR a / 2, 0), radius a (shape numbers may be expressions of params)
+  - shape: {difference: [{all: true}, {circle: {center: ["LR*a/2", 0.0], radius: a}}]}
     phase: matrix                # first block: the walls take its phase
     velocity: ["G*y", 0.0]
-  - shape: {circle: {center: [4.0, 0.0], radius: 1.0}}
+  - shape: {circle: {center: ["LR*a/2", 0.0], radius: a}}
     phase: drop
     velocity: ["G*y", 0.0]
 walls:

@@ -48,7 +48,7 @@ interface:   # two-phase interface (psph/physics/csf.py, psph/physics/diffuse.py
 body_force: null   # [m/s^2] body force per unit mass, gravity included (default 0) (may be null)
 fluid:   # fluid regions, filled on the lattice in order (a later block does not overwrite) (a list of entries)
   -
-    shape:   # [required] [-] region filled with particles: {box|sphere|circle|cylinder|union|difference|intersection|all: ...}, or {where: 'expression of x, y, z > 0'} (e.g. a perturbed interface)
+    shape:   # [required] [-] region filled with particles: {box|sphere|circle|cylinder|union|difference|intersection|all: ...}, or {where: 'expression of x, y, z > 0'} (e.g. a perturbed interface); center, radius, lo and hi of every shape may be expressions of params (radius: 'D/2')
     phase:   # [required] [-] name of a phase in 'phases'
     velocity: null   # [m/s] initial velocity per component: numbers or expressions in x, y, z, r and params (may be null)
     pressure: null   # [Pa] initial pressure (number or expression); density follows from the EOS (may be null)

@@ -37,7 +37,7 @@ REQUIRED = object()
 class Key:
     """One leaf of the schema."""
 
-    type: str  # float, int, bool, str, choice, vector, list, any
+    type: str  # float, int, bool, str, choice, vector, list, shape, any
     default: Any = REQUIRED
     unit: str = "-"
     doc: str = ""
@@ -248,9 +248,37 @@ def _check_leaf(ctx, path, key: Key, v, dim):
         return [_check_leaf(ctx, path + (i,), key.item, c, dim) for i, c in enumerate(v)]
     if t == "expr":
         return _check_expr(ctx, path, v)
+    if t == "shape":
+        return _shape_numbers(ctx, path, v)
     if t == "any":
         return v
     raise AssertionError(f"unknown schema type {t}")
+
+
+# The numeric entries of a shape; a string there is an expression of params
+# ("D/2", "LR*a/2"), so that one param resizes a scene's geometry.
+_SHAPE_NUMBERS = ("center", "radius", "lo", "hi")
+
+
+def _shape_numbers(ctx, path, v):
+    """A shape spec with its numeric entries' param expressions evaluated (the
+    geometry itself is checked later, by psph.geometry.build_shape)."""
+    if isinstance(v, list):
+        return [_shape_numbers(ctx, path + (i,), c) for i, c in enumerate(v)]
+    if not isinstance(v, dict):
+        return v
+    out = {}
+    for k, c in v.items():
+        if k == "where":  # an expression of the coordinates, evaluated per point
+            out[k] = c
+        elif k in _SHAPE_NUMBERS and isinstance(c, str):
+            out[k] = _param_expression(ctx, path + (k,), c)
+        elif k in _SHAPE_NUMBERS and isinstance(c, list):
+            out[k] = [_param_expression(ctx, path + (k, i), x) if isinstance(x, str) else x
+                      for i, x in enumerate(c)]
+        else:
+            out[k] = _shape_numbers(ctx, path + (k,), c)
+    return out
 
 
 def _check_expr(ctx, path, v):

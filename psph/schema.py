@@ -23,8 +23,9 @@ PHASE = Section(
 
 FLUID_BLOCK = Section(
     {
-        "shape": Key("any", doc="region filled with particles: {box|sphere|circle|cylinder|union|difference|intersection|all: ...}, "
-                                  "or {where: 'expression of x, y, z > 0'} (e.g. a perturbed interface)"),
+        "shape": Key("shape", doc="region filled with particles: {box|sphere|circle|cylinder|union|difference|intersection|all: ...}, "
+                                  "or {where: 'expression of x, y, z > 0'} (e.g. a perturbed interface); center, radius, lo "
+                                  "and hi of every shape may be expressions of params (radius: 'D/2')"),
         "phase": Key("str", doc="name of a phase in 'phases'"),
         "velocity": Key("vector", default=None, nullable=True, length="dim", item=Key("expr"), unit="m/s",
                         doc="initial velocity per component: numbers or expressions in x, y, z, r and params"),
@@ -37,7 +38,7 @@ FLUID_BLOCK = Section(
 WALL_BLOCK = Section(
     {
         "faces": Key("list", default=[], item=Key("choice", choices=FACES), doc="domain faces lined with wall particles"),
-        "shape": Key("any", default=None, nullable=True, doc="a solid body (shape) whose surface layers become wall particles"),
+        "shape": Key("shape", default=None, nullable=True, doc="a solid body (shape) whose surface layers become wall particles"),
         "layers": Key("int", default=0, min=0, doc="layers of wall particles; 0: enough to cover the kernel support"),
         "velocity": Key("vector", default=None, nullable=True, length="dim", unit="m/s",
                         doc="prescribed wall velocity (tangential along a periodic axis for moving walls)"),
@@ -49,7 +50,7 @@ WALL_BLOCK = Section(
 # ---- open boundaries and bubble diagnostics (psph/open_boundaries.py, psph/diagnostics/bubbles.py)
 INFLOW_BLOCK = Section(
     {
-        "shape": Key("any", doc="the buffer: {box: ...} (3D also {cylinder: ...} along the direction axis, finite lo/hi); "
+        "shape": Key("shape", doc="the buffer: {box: ...} (3D also {cylinder: ...} along the direction axis, finite lo/hi); "
                                 "its lattice points are filled with buffer particles before any fluid block; at least "
                                 "the kernel support plus one spacing long along the direction"),
         "direction": Key("choice", choices=FACES, doc="flow direction, as the buffer face the particles leave through "
@@ -75,7 +76,7 @@ INFLOW_BLOCK = Section(
 
 OUTFLOW_BLOCK = Section(
     {
-        "shape": Key("any", doc="the outlet zone: {box: ...} (3D also {cylinder: ...} along the direction axis); at "
+        "shape": Key("shape", doc="the outlet zone: {box: ...} (3D also {cylinder: ...} along the direction axis); at "
                                 "least the kernel support plus one spacing thick along the direction"),
         "direction": Key("choice", choices=FACES, doc="the zone face particles leave through (and are removed at)"),
         "phases": Key("list", default=[], item=Key("str"),
@@ -100,10 +101,10 @@ BUBBLES = Section(
         "enabled": Key("bool", default=False, doc="track bubbles: connected components of gas particles"),
         "phase": Key("str", default=None, nullable=True,
                      doc="the gas phase; null: the phase that is not interface.liquid"),
-        "region": Key("any", default=None, nullable=True,
+        "region": Key("shape", default=None, nullable=True,
                       doc="shape: only gas particles inside it count (e.g. the pool above the plate, below the "
                           "headspace); null: the whole domain. Inflow buffer and outlet zone particles never count"),
-        "orifice": Key("any", default=None, nullable=True,
+        "orifice": Key("shape", default=None, nullable=True,
                        doc="shape: a component with a particle inside is the bubble attached to the orifice; null: "
                            "no attached bubble (no detachment detection)"),
         "link": Key("float", default=1.5, gt=0, unit="dx",
