@@ -120,7 +120,11 @@
 #   --set interface.model=csf            the CSF model (neutral walls): no detachment by 62 ms (a dome on a 2.5 mm foot; session 5)
 #   --set interface.form=potential --set eos.background_pressure=50
 #                                        the contact line held at the rim, no pinch-off by 62 ms (session 9)
-#   --set time.end=0.125                 on to the second pinch-off (117.5 ms, 16.7 Hz; about twice the wall time)
+#   --set time.end=0.15 --set params.top=0.018
+#                                        on past the first detachment (session 26, without params.top: the
+#                                        second bubble 62 mm^3 at 110 ms, not detached by 125 ms, and the pool
+#                                        rose out of the top from 90 ms; session 13's 117.5 ms, 16.7 Hz predate
+#                                        the session-18 stress; the taller headspace is not yet run)
 #   --set params.Q=3.333e-6              another flow rate (200 cm^3/min: detaches 181 mm^3 at 54.75 ms, 150: 125 mm^3
 #                                        at 53.75 ms; the 9 mm cell confines these bubbles: docs/validation.md)
 #
@@ -135,9 +139,13 @@ params:
   H: 0.012            # water depth above the plate [m]
   Q: 1.667e-6         # air flow rate [m^3/s] (100 cm^3/min)
   D: 0.002            # orifice diameter [m]: the bore, the inflow buffer and the monitor's orifice use D/2
+  top: 0.015          # top of the domain [m]; the gas outlet zone is its last 2 mm.  Past the first
+                      # detachment the pool (81 mm^2) rises by the volume of the gas in it, into the
+                      # outlet zone from ~60 ms and out of the top from ~90 ms (session 26: 16 % of the
+                      # water gone by 125 ms); for longer runs --set params.top=0.018 (not yet run)
 domain:
   lo: [0.0, 0.0, -0.002]
-  hi: [0.009, 0.009, 0.015]
+  hi: [0.009, 0.009, top]
   periodic: [true, true, false]
 resolution:
   dx: 5.0e-4
@@ -180,7 +188,7 @@ inflow:
     pressure: "rho_l*g*H"
     ramp_time: 0.002
 outflow:
-  - shape: {box: {lo: [0.0, 0.0, 0.013], hi: [0.009, 0.009, 0.015]}}
+  - shape: {box: {lo: [0.0, 0.0, "top - 0.002"], hi: [0.009, 0.009, top]}}
     direction: z+
     phases: [air]
     flow_rate: Q

@@ -96,6 +96,7 @@ class Simulation:
                                  "inflow/outflow")
         # Inflow buffers and outlet zones (psph/open_boundaries.py); None without them.
         self.open_bc = open_boundaries.OpenBoundaries(cfg, m, scene) if open_boundaries.enabled(cfg) else None
+        self._warned_leavers = False
         if self.open_bc is not None and state is not None:
             self.open_bc.load_state(state.get("open_boundaries"))
         del scene
@@ -266,6 +267,26 @@ class Simulation:
         self.log.info(f"rebalanced at step {self.step}: imbalance (max/mean particles) {before:.3f} -> {after:.3f}")
         return True
 
+    def _warn_unexpected_leavers(self, gone, t) -> None:
+        """Once per rank: a phase that no outlet zone takes (a gas outlet's liquid) left
+        through an open face. Such a phase is not meant to leave at all (the pool of the
+        bubble scene rising into its headspace and out of the top): the run goes on, but
+        the phase's mass is no longer conserved, and the log says so with the numbers."""
+        if self._warned_leavers or self.open_bc is None or not self.open_bc.outlets:
+            return
+        allowed = np.unique(np.concatenate([o.phases for o in self.open_bc.outlets]))
+        bad = gone & ~np.isin(self.P.real("phase"), allowed)
+        if bad.any():
+            self._warned_leavers = True
+            names = list(self.cfg["phases"])
+            ph = np.unique(self.P.real("phase")[bad])
+            self.log.warning(
+                f"t = {t:.6g} s: {int(bad.sum())} particle(s) of {', '.join(names[i] for i in ph)} "
+                f"({float(self.P.real('m')[bad].sum()):.4g} kg) left through an open face, a phase no "
+                f"outlet zone takes: its mass is no longer conserved from here on (mass_out in "
+                f"diagnostics.csv counts it; e.g. a pool that rose out of the top of the domain: make "
+                f"the headspace taller); this is reported once")
+
     def _remove_outflow(self, removed=(0.0, 0)) -> None:
         """Fluid particles that left the box through an open face are removed;
         `removed` (mass, count) is what the outlet zones removed on this rank.
@@ -283,6 +304,7 @@ class Simulation:
                 gone |= (x[:, a] < lo[a]) if f[1] == "-" else (x[:, a] > hi[a])
             gone &= P.real("kind") == 0
             if gone.any():
+                self._warn_unexpected_leavers(gone, self.t)
                 mass += float(P.real("m")[gone].sum())
                 count += int(gone.sum())
                 P.keep_real(~gone)

@@ -216,3 +216,28 @@ def test_restart_on_two_ranks_continues_the_same_ids(tmp_path):
     assert np.array_equal(a["gid"], b["gid"])
     assert np.abs(a["x"] - b["x"]).max() < 1e-12
     assert np.array_equal(a["zone"], b["zone"])
+
+
+def test_a_phase_no_outlet_takes_leaving_through_an_open_face_is_reported(caplog):
+    """A gas outlet (phases: [air]) over a pool that rises out of the top of the box: the
+    water leaving through the open face is counted in mass_out and reported once, with the
+    phase named (the bubble scene's thin headspace, docs/validation.md Session 26)."""
+    raw = scene()
+    raw["phases"]["air"] = {"rho0": 1.0, "mu": 1.8e-5}
+    raw["outflow"][0]["phases"] = ["air"]
+    raw["fluid"][0]["velocity"] = [0.0, 1.0]  # the pool moves up: its top layer crosses y = H in ~0.5 ms
+    with caplog.at_level("WARNING"):
+        sim = run(raw, 130)
+    assert sim.mass_out > 0.0  # water left through the top (no air to take: the zone stays empty)
+    assert not np.any(sim.P.real("zone") == -1)
+    msgs = [r.getMessage() for r in caplog.records if "left through an open face" in r.getMessage()]
+    assert len(msgs) == 1 and "water" in msgs[0] and "no longer conserved" in msgs[0]
+
+
+def test_no_report_when_the_outlet_takes_the_phase(caplog):
+    raw = scene()
+    raw["fluid"][0]["velocity"] = [0.0, 1.0]  # the same rising pool; the outlet takes every phase
+    with caplog.at_level("WARNING"):
+        sim = run(raw, 130)
+    assert sim.mass_out > 0.0
+    assert not any("left through an open face" in r.getMessage() for r in caplog.records)
