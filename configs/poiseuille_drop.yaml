@@ -36,7 +36,8 @@
 # (unwrapped across the periodic boundary), so its slope is U_d as well.
 #
 # Measured (csf, N = 10 per diameter, 1 rank, 824 s, p_b sigma/h): U_d = 0.952 U_c over
-# t in [1.13, 1.5] (reference 0.95: +0.3 %); U_d / U_c with U_c the matrix's
+# t in [1.13, 1.5] (reference 0.95: +0.3 %; a plateau: run on to t = 4 the drop slows from
+# t ~ 2.4 to 0.915 of the centreline over t >= 3, the rigid sphere's 0.917, session 26); U_d / U_c with U_c the matrix's
 # centreline speed measured far from the drop in the same run: 0.941-0.952 at
 # every snapshot (the channel flow itself rings by +-4 % early on; the drop
 # follows it); D = 0.002; the same at this file's p_b 0.5 sigma/h (session 7):
@@ -97,11 +98,19 @@ interface:
   colour_smoothing: 0  # the sharp colour this scene's figures were measured with (docs/validation.md);
                        # the smoothed default (session 19) is not yet measured here
   form: stress
-  # (diffuse only; csf ignores it) Cahn-Hilliard mobility M = 0.003 eps^2 / mu_m with eps = h:
-  # the code's automatic mobility (the largest the acoustic step allows) dissolves the drop
-  # (2D, 12 per diameter: -63 % of its volume over G t = 5; this value: -7 %;
-  # docs/validation.md, "Shear drop"); M ~ eps^2 is the sharp-interface scaling.
-  mobility: "0.003*h*h/mu_m"
+  # (diffuse only; csf ignores both) width eps = 0.7 dx and mobility M = 0.03 h^2 / mu_m, i.e. a
+  # diffusion length sqrt(M mu_m) = 0.26 dx against eps: at 10 per diameter a profile eps = h wide
+  # with M ten times smaller froze the colour into the particles, and the drop lost its internal
+  # circulation (session 26, docs/validation.md and docs/model.md).  Measured (session 26, N = 10):
+  # U_d 0.943 U_c at lam = 1 over t in [1.13, 1.5] (0.949 of the measured centreline speed;
+  # small-drop limit 0.950) and 0.989 at lam = 0.25 (0.977); with eps = h and M / 10 the drop moved
+  # as a rigid sphere (0.917 of the centreline, the rigid limit 0.917).  On to t = 4 both models'
+  # drops slow from t ~ 2.4 to the rigid sphere's speed (DI 0.918, CSF 0.915 of the centreline
+  # over t >= 3; docs/validation.md "Session 26" §2).
+  # The code's automatic mobility (the largest the acoustic step allows) dissolves the drop
+  # (2D, 12 per diameter, eps = h: -63 % of its volume over G t = 5); M x 100 at eps = h too.
+  width: "0.7*dx"
+  mobility: "0.03*h*h/mu_m"
 body_force: [F, 0.0, 0.0]
 fluid:
   # the drop: centre (LR a / 2, 0, WR a / 2), radius a (shape numbers may be expressions of params)

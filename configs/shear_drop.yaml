@@ -100,11 +100,16 @@ interface:
   colour_smoothing: 0  # the sharp colour: at 10 per diameter the smoothed default (session 19) is
                        # wide against the drop: D 0.1445 (+32 % vs Taylor) against 0.1327 (+21 %)
   form: stress
-  # (diffuse only; csf ignores it) Cahn-Hilliard mobility M = 0.003 eps^2 / mu_m with eps = h:
-  # the code's automatic mobility (the largest the acoustic step allows) dissolves the drop
-  # (2D, 12 per diameter: -63 % of its volume over G t = 5; this value: -7 %;
-  # docs/validation.md, "Shear drop"); M ~ eps^2 is the sharp-interface scaling.
-  mobility: "0.003*h*h/mu_m"
+  # (diffuse only; csf ignores both) width eps = 0.7 dx and mobility M = 0.03 h^2 / mu_m, i.e. a
+  # diffusion length sqrt(M mu_m) = 0.26 dx against eps: at 10 per diameter a profile eps = h wide
+  # with M ten times smaller froze the colour into the particles, and the drop lost its internal
+  # circulation (session 26, docs/validation.md and docs/model.md).  Measured (session 26, N = 10):
+  # D 0.1395 (+28 % against Taylor; CSF +21 %), angle 38.7 deg (Taylor 38.7) at N = 10;
+  # with eps = h and M / 10: D 0.206 (+88 %), 35.5 deg.
+  # The code's automatic mobility (the largest the acoustic step allows) dissolves the drop
+  # (2D, 12 per diameter, eps = h: -63 % of its volume over G t = 5); M x 100 at eps = h too.
+  width: "0.7*dx"
+  mobility: "0.03*h*h/mu_m"
 fluid:
   # the drop: centre (LR a / 2, 0, WR a / 2), radius a (shape numbers may be expressions of params)
   - shape: {difference: [{all: true}, {sphere: {center: ["LR*a/2", 0.0, "WR*a/2"], radius: a}}]}
