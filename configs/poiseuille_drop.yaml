@@ -106,7 +106,8 @@ interface:
   # small-drop limit 0.950) and 0.989 at lam = 0.25 (0.977); with eps = h and M / 10 the drop moved
   # as a rigid sphere (0.917 of the centreline, the rigid limit 0.917).  On to t = 4 both models'
   # drops slow from t ~ 2.4 to the rigid sphere's speed (DI 0.918, CSF 0.915 of the centreline
-  # over t >= 3; docs/validation.md "Session 26" §2).
+  # over t >= 3; with --set eos.transport_velocity=true --set eos.background_pressure=0 the CSF
+  # drop does not slow, 0.948; docs/validation.md "Session 26" §2).
   # The code's automatic mobility (the largest the acoustic step allows) dissolves the drop
   # (2D, 12 per diameter, eps = h: -63 % of its volume over G t = 5); M x 100 at eps = h too.
   width: "0.7*dx"
