@@ -107,7 +107,8 @@ interface:
   # D 0.1395 (+28 % against Taylor; CSF +21 %), angle 38.7 deg (Taylor 38.7) at N = 10;
   # with eps = h and M / 10: D 0.206 (+88 %), 35.5 deg.
   # The code's automatic mobility (the largest the acoustic step allows) dissolves the drop
-  # (2D, 12 per diameter, eps = h: -63 % of its volume over G t = 5); M x 100 at eps = h too.
+  # (2D, 12 per diameter, eps = h: -63 % of its volume over G t = 5); so does M x 100 at eps = h in
+  # configs/poiseuille_drop.yaml (session 26; not run in this scene).
   width: "0.7*dx"
   mobility: "0.03*h*h/mu_m"
 fluid:
