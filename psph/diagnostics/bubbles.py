@@ -775,15 +775,28 @@ class BubbleMonitor(TimedSampler):
             a.set_aspect("equal")
             a.set_xlabel(f"{'xyz'[hor]} [mm]")
             a.set_ylabel(f"{'xyz'[self.vertical]} [mm]")
-        att = next((c for c in comps if c.attached), None)
-        scale, mm = (1e6, "mm$^2$") if self.dim == 2 else (1e9, "mm$^3$")
-        fig.suptitle(f"gas at t = {t:.4g} s: {len(comps)} component(s)"
-                     + (f", attached {att.volume * scale:.3g} {mm}" if att is not None else "")
-                     + "".join(f", {c.volume * scale:.3g} {mm}" for c in comps if not c.attached)[:80], fontsize=10)
+        fig.suptitle(picture_title(t, comps, self.dim), fontsize=10)
         fig.tight_layout()
         fig.savefig(self.out / name, dpi=120)
         plt.close(fig)
         self.n_pictures += 1
+
+
+def picture_title(t: float, comps, dim: int, largest: int = 4) -> str:
+    """The title of a gas picture: time, component count, the attached volume and the `largest`
+    detached volumes, whole.  (It once cut the list at 80 characters: a cut inside "$^3$" left an
+    odd number of "$", and matplotlib then printed every unit's markup literally.)"""
+    scale, mm = (1e6, "mm$^2$") if dim == 2 else (1e9, "mm$^3$")
+    att = next((c for c in comps if c.attached), None)
+    free = sorted((c.volume for c in comps if not c.attached), reverse=True)
+    title = f"gas at t = {t:.4g} s: {len(comps)} component(s)"
+    if att is not None:
+        title += f", attached {att.volume * scale:.3g} {mm}"
+    if free:
+        title += "; detached " + ", ".join(f"{v * scale:.3g} {mm}" for v in free[:largest])
+        if len(free) > largest:
+            title += f" and {len(free) - largest} smaller"
+    return title
 
 
 def _vertical_base(shape, dim: int, vertical: int) -> float | None:

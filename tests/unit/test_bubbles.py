@@ -464,3 +464,21 @@ def test_bubbles_config_errors(tmp_path):
     with pytest.raises(ConfigError) as e:
         validate(raw)
     assert e.value.key.startswith("diagnostics.bubbles.region")
+
+
+def test_picture_title_keeps_whole_units_and_the_largest_pieces():
+    """The gas picture's title: the attached volume and the four largest detached ones, each with
+    its whole unit (an even number of "$": a cut inside "$^3$" made matplotlib print the markup)."""
+    from psph.diagnostics.bubbles import Component, picture_title
+
+    def comp(volume, attached):
+        return Component(label=0, n=1, volume=volume, area=0.0, d_eq=0.0, centroid=np.zeros(3),
+                         velocity=np.zeros(3), height=0.0, attached=attached, gids=np.zeros(1, dtype=np.int64))
+
+    comps = [comp(8.93e-9, True)] + [comp(v * 1e-9, False) for v in (0.875, 86.6, 0.388, 0.365, 0.61, 0.616, 1.2)]
+    title = picture_title(0.134, comps, 3)
+    assert title.count("$") % 2 == 0
+    assert "attached 8.93 mm$^3$" in title
+    assert "detached 86.6 mm$^3$, 1.2 mm$^3$, 0.875 mm$^3$, 0.616 mm$^3$ and 3 smaller" in title
+    assert "0.365" not in title
+    assert picture_title(0.01, [comp(4e-6, False)], 2).endswith("detached 4 mm$^2$")
