@@ -10,8 +10,9 @@ single-rank process each, --jobs at a time, longest first (a folder whose detach
 --only NAME... picks members).  A run is stopped with SIGTERM (checkpoint
 and summary written, exit 75) once its first detachment of at least MIN_VOLUME is confirmed in
 detachments.csv (the monitor writes it after min_separation_time): the end times are upper bounds.  The Q = 100 cm^3/min member is the
-default scene itself; point --root's `q100` at runs/bubble (a symlink) to reuse
-the main command's run instead of running it again.  `report` prints a
+default scene itself with a taller headspace (SWEEP_SETS); pointing --root's `q100` at runs/bubble
+(a symlink) reuses the main command's run instead (its 15 mm top: the first detachment 1.5 ms
+later with the same volume, sessions 26-27).  `report` prints a
 markdown table per flow rate: the first detachment (time, volume, d_eq), its
 ratio to Davidson & Schueler's V = 1.378 Q^1.2 g^-0.6 and to Tate's
 pi d_o sigma / (drho g) (independent of Q), the growth time V/Q, the median foot
@@ -46,6 +47,12 @@ RUNS = [
     ("q150", 2.500e-6, 0.070),
     ("q200", 3.333e-6, 0.070),
 ]
+# Every member runs with 3 mm more headspace: the pool (81 mm^2) rises by the volume of the gas
+# in it, 2.2 mm by the first detachment at 200 cm^3/min, and at the default top (15 mm) it left
+# through the top from ~90 ms at 100 cm^3/min (session 26; with 18 mm none left to 150 ms, session
+# 27). The sweeps of sessions 9 and 12 ran with the 15 mm top and were not checked for water loss.
+# A --set on the command line comes after these and wins.
+SWEEP_SETS = ["params.top=0.018"]
 ORDER = ("q050", "q150", "q200", "q100")  # longest first: two at a time finish together
 G, SIGMA, DRHO, D_O = 9.81, 0.072, 999.0, 0.002
 MIN_VOLUME = 5.0e-9  # configs/bubble.yaml diagnostics.bubbles.min_detached_volume
@@ -56,7 +63,7 @@ def run_one(root: Path, sets: list, name: str, q: float, end: float) -> str:
     if first_detachment(out / "detachments.csv") is not None:
         return f"{name}: detached before, skipped"
     cmd = [sys.executable, "-m", "psph", str(ROOT / "configs/bubble.yaml"), "--set", f"params.Q={q}",
-           "--set", f"time.end={end}", "--set", f"output.dir={out}"] + [a for kv in sets for a in ("--set", kv)]
+           "--set", f"time.end={end}", "--set", f"output.dir={out}"] + [a for kv in SWEEP_SETS + list(sets) for a in ("--set", kv)]
     if (out / "checkpoints").exists():
         cmd += ["--restart", "latest"]
     with open(root / f"{name}.log", "a") as log:
