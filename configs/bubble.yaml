@@ -39,7 +39,8 @@
 # the same detachment: the foot's median while the bubble grew 1.92 mm,
 # Tate with it 88.7 mm^3).  The second bubble
 # grows from the remainder; a frequency needs two detachments, not in the
-# default end time: session 13 ran on to 0.14 s (1 rank, 6,258 s): pinch-offs
+# default end time (with the current defaults: 14.2 Hz, the "--set time.end=0.15"
+# line under "Run it"; older:) session 13 ran on to 0.14 s (1 rank, 6,258 s): pinch-offs
 # at 57.75 and 117.5 ms, 16.7 Hz (Davidson-Schueler's Q/V 40.9 Hz, Tate's
 # 36.1: outside the band, as the volumes twice theirs imply), and each
 # pinched-off bubble, rising at only ~0.1 m/s, is caught by the next gas
@@ -121,10 +122,12 @@
 #   --set interface.form=potential --set eos.background_pressure=50
 #                                        the contact line held at the rim, no pinch-off by 62 ms (session 9)
 #   --set time.end=0.15 --set params.top=0.018
-#                                        on past the first detachment (session 26, without params.top: the
-#                                        second bubble 62 mm^3 at 110 ms, not detached by 125 ms, and the pool
-#                                        rose out of the top from 90 ms; session 13's 117.5 ms, 16.7 Hz predate
-#                                        the session-18 stress; the taller headspace is not yet run)
+#                                        on past the first detachment (session 27, 2 ranks, 4,806 s in the time
+#                                        loop): detachments at 62.25-62.5 ms (95.4 mm^3) and 132.5-132.75 ms
+#                                        (85.2 mm^3), BUBBLING FREQUENCY 14.2 Hz (Davidson-Schueler 40.9, Tate
+#                                        36.1: outside the band); no water left the domain (its highest particle
+#                                        16.5 mm).  Without params.top the pool rises out of the top from ~90 ms
+#                                        (session 26: 16 % of the water gone by 125 ms)
 #   --set params.Q=3.333e-6              another flow rate (200 cm^3/min: detaches 181 mm^3 at 54.75 ms, 150: 125 mm^3
 #                                        at 53.75 ms; the 9 mm cell confines these bubbles: docs/validation.md)
 #
@@ -142,7 +145,8 @@ params:
   top: 0.015          # top of the domain [m]; the gas outlet zone is its last 2 mm.  Past the first
                       # detachment the pool (81 mm^2) rises by the volume of the gas in it, into the
                       # outlet zone from ~60 ms and out of the top from ~90 ms (session 26: 16 % of the
-                      # water gone by 125 ms); for longer runs --set params.top=0.018 (not yet run)
+                      # water gone by 125 ms); for longer runs --set params.top=0.018 (session 27: no
+                      # water lost to 150 ms)
 domain:
   lo: [0.0, 0.0, -0.002]
   hi: [0.009, 0.009, top]

@@ -37,7 +37,10 @@
 #
 # Measured (csf, N = 10 per diameter, 1 rank, 824 s, p_b sigma/h): U_d = 0.952 U_c over
 # t in [1.13, 1.5] (reference 0.95: +0.3 %; a plateau: run on to t = 4 the drop slows from
-# t ~ 2.4 to 0.915 of the centreline over t >= 3, the rigid sphere's 0.917, session 26); U_d / U_c with U_c the matrix's
+# t ~ 2.4 to 0.915 of the centreline over t >= 3, the rigid sphere's 0.917, session 26; for runs
+# past t ~ 2.4: --set eos.transport_velocity=true --set eos.background_pressure=0, no slowing, 0.948
+# at lam = 1 and 0.973 at lam = 0.25 over t >= 3; with "eos.background_pressure=0.5*sigma/h"
+# instead 0.945 at lam = 1, sessions 26-27); U_d / U_c with U_c the matrix's
 # centreline speed measured far from the drop in the same run: 0.941-0.952 at
 # every snapshot (the channel flow itself rings by +-4 % early on; the drop
 # follows it); D = 0.002; the same at this file's p_b 0.5 sigma/h (session 7):
@@ -106,8 +109,11 @@ interface:
   # small-drop limit 0.950) and 0.989 at lam = 0.25 (0.977); with eps = h and M / 10 the drop moved
   # as a rigid sphere (0.917 of the centreline, the rigid limit 0.917).  On to t = 4 both models'
   # drops slow from t ~ 2.4 to the rigid sphere's speed (DI 0.918, CSF 0.915 of the centreline
-  # over t >= 3; with --set eos.transport_velocity=true --set eos.background_pressure=0 the CSF
-  # drop does not slow, 0.948; docs/validation.md "Session 26" §2).
+  # over t >= 3; with --set eos.transport_velocity=true --set eos.background_pressure=0 neither
+  # drop slows: CSF 0.948 / 0.973, DI 0.964 / 0.972 at lam = 1 / 0.25 (0.950 / 0.977) of the centreline
+  # over t >= 3, but the DI drop's C > 0 volume falls 7 % from t = 2 to 4 with it; with
+  # --set "eos.background_pressure=0.5*sigma/h" instead DI gives 0.947 and keeps its volume (-0.8 %)
+  # (session 27; docs/validation.md "Session 26" §2, "Session 27" §2).  For runs past t ~ 2.4 use it.
   # The code's automatic mobility (the largest the acoustic step allows) dissolves the drop
   # (2D, 12 per diameter, eps = h: -63 % of its volume over G t = 5); M x 100 at eps = h too.
   width: "0.7*dx"
