@@ -128,8 +128,9 @@
 #                                        36.1: outside the band); no water left the domain (its highest particle
 #                                        16.5 mm).  Without params.top the pool rises out of the top from ~90 ms
 #                                        (session 26: 16 % of the water gone by 125 ms)
-#   --set params.Q=3.333e-6              another flow rate (200 cm^3/min: detaches 181 mm^3 at 54.75 ms, 150: 125 mm^3
-#                                        at 53.75 ms; the 9 mm cell confines these bubbles: docs/validation.md)
+#   --set params.Q=3.333e-6              another flow rate (with params.top=0.018, one rank, session 28: 200 cm^3/min
+#                                        detaches 187 mm^3 at 59.0-59.25 ms, 150: 160 mm^3 at 69.5-69.75 ms after a
+#                                        neck that reopened; the 9 mm cell confines these bubbles: docs/validation.md)
 #
 # References (VALIDATION.md): Davidson & Schueler V = 1.378 Q^1.2 g^-0.6 =
 # 40.8 mm^3 (d_eq 4.27 mm, V/Q = 24.5 ms); Tate V = pi d_o sigma / (rho g) =

@@ -40,7 +40,7 @@
 # t ~ 2.4 to 0.915 of the centreline over t >= 3, the rigid sphere's 0.917, session 26; for runs
 # past t ~ 2.4: --set eos.transport_velocity=true --set eos.background_pressure=0, no slowing, 0.948
 # at lam = 1 and 0.973 at lam = 0.25 over t >= 3; with "eos.background_pressure=0.5*sigma/h"
-# instead 0.945 at lam = 1, sessions 26-27); U_d / U_c with U_c the matrix's
+# instead 0.945 at lam = 1 but 0.954 at lam = 0.25, still slowing, sessions 26-28); U_d / U_c with U_c the matrix's
 # centreline speed measured far from the drop in the same run: 0.941-0.952 at
 # every snapshot (the channel flow itself rings by +-4 % early on; the drop
 # follows it); D = 0.002; the same at this file's p_b 0.5 sigma/h (session 7):
@@ -112,8 +112,9 @@ interface:
   # over t >= 3; with --set eos.transport_velocity=true --set eos.background_pressure=0 neither
   # drop slows: CSF 0.948 / 0.973, DI 0.964 / 0.972 at lam = 1 / 0.25 (0.950 / 0.977) of the centreline
   # over t >= 3, but the DI drop's C > 0 volume falls 7 % from t = 2 to 4 with it; with
-  # --set "eos.background_pressure=0.5*sigma/h" instead DI gives 0.947 and keeps its volume (-0.8 %)
-  # (session 27; docs/validation.md "Session 26" §2, "Session 27" §2).  For runs past t ~ 2.4 use it.
+  # --set "eos.background_pressure=0.5*sigma/h" instead DI gives 0.947 / 0.972 and keeps its volume
+  # (-0.8 % / -2.3 %) (sessions 27-28; docs/validation.md "Session 26" §2, "Session 27" §2, "Session 28"
+  # §2).  For DI runs past t ~ 2.4 use it (CSF: the transport pressure rho c^2, background_pressure=0).
   # The code's automatic mobility (the largest the acoustic step allows) dissolves the drop
   # (2D, 12 per diameter, eps = h: -63 % of its volume over G t = 5); M x 100 at eps = h too.
   width: "0.7*dx"
