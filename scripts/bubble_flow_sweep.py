@@ -38,13 +38,14 @@ ROOT = Path(__file__).resolve().parents[1]
 # name, Q [m^3/s], end time [s]: an upper bound; `run` stops a run (SIGTERM: checkpoint and
 # summary written) once its first detachment of at least MIN_VOLUME is in detachments.csv.
 # The stress scene detaches ~91 mm^3 at 100 cm^3/min (56.6 ms): the bounds allow for
-# a volume up to ~1.5x that at 50 and 200 cm^3/min.
+# a volume up to ~1.5x that at 50 and 200 cm^3/min (session 28, the current defaults: 62.5 / 69.75 / 59.25 ms
+# at 100 / 150 / 200 cm^3/min).
 # Single-rank cost (2 runs on the 2 cores): ~5e4 particle-steps/s each, dt ~3.5 us (the gas's
 # spurious speeds), so ~75 min to 58 ms at 200 cm^3/min and ~2 h to ~115 ms at 50.
 RUNS = [
     ("q050", 8.333e-7, 0.150),
     ("q100", 1.667e-6, 0.070),
-    ("q150", 2.500e-6, 0.070),
+    ("q150", 2.500e-6, 0.085),  # session 28: its first neck reopened, pinch-off at 69.75 ms
     ("q200", 3.333e-6, 0.070),
 ]
 # Every member runs with 3 mm more headspace: the pool (81 mm^2) rises by the volume of the gas
