@@ -11,13 +11,17 @@ from psph.config import reference_text
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+# the scene files beside the scripts (released bubbles) are cited in docs/validation.md with
+# their commands: they must stay valid as the config schema changes
+SCRIPT_SCENES = sorted((ROOT / "scripts").glob("*.yaml"))
 
 
 def test_configs_exist():
     assert CONFIGS, "configs/ must ship at least one scene"
 
 
-@pytest.mark.parametrize("cfg", CONFIGS, ids=[c.name for c in CONFIGS])
+@pytest.mark.parametrize("cfg", CONFIGS + SCRIPT_SCENES,
+                         ids=[c.name for c in CONFIGS] + ["scripts/" + c.name for c in SCRIPT_SCENES])
 def test_check_every_shipped_config(cfg, capsys):
     assert main(["check", str(cfg), "--quiet"]) == 0
     out = capsys.readouterr().out
