@@ -48,7 +48,12 @@
 # keep elongating (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
 # runs used the Morris viscous form, since session 8 viscosity.form auto takes
-# the full form at lam != 1 (docs/model.md; not rerun).  Run it:
+# the full form at lam != 1 (docs/model.md).  With the current defaults
+# (session 29, --set params.Ca=0.38 --set params.lam=0.5): D 0.646 at G t = 6,
+# still growing by 0.03 per shear time; with --set params.LR=10 (a 10 a cell)
+# 0.684 at 6 and 0.755 at 8, growing: the longer cell deforms MORE, so the
+# short cell is not what keeps the shape from settling; N >= 14 with
+# LR >= 14 is the run to try (a cluster job).  Run it:
 #   python -m psph configs/shear_drop.yaml --end-time 1.0        (drops.csv, drops.png)
 #   python -m psph configs/shear_drop.yaml --restart latest      (on to t = 2)
 #   python -m psph configs/shear_drop.yaml --set interface.model=diffuse
