@@ -10,8 +10,8 @@
 #               |  water        ( )         |  bubble on the orifice
 #   z = 0       |=============| |===========|  plate (walls, 3 layers) with the orifice
 #   z = -2 mm   +-------------+-+-----------+  inflow buffer = the orifice's bore (4 layers)
-#               x, y periodic: a square array of orifices 9 mm apart;
-#               the orifice's axis at x = y = 4.5 mm (between lattice rows:
+#               x, y periodic: a square array of orifices W = 9 mm apart;
+#               the orifice's axis at x = y = xo = 4.5 mm (between lattice rows:
 #               12 lattice points across, 3.0 mm^2 against pi mm^2)
 #
 # Result (session 18, the default since: the Korteweg stress calibrated to
@@ -148,9 +148,15 @@ params:
                       # outlet zone from ~60 ms and out of the top from ~90 ms (session 26: 16 % of the
                       # water gone by 125 ms); for longer runs --set params.top=0.018 (session 27: no
                       # water lost to 150 ms)
+  W: 0.009            # periodic cell width in x and y [m] (2 bubble diameters).  It confines the
+                      # detached bubble: released at rest it rises 27 % less by 20 ms than in an
+                      # 18 mm cell; 13.5 mm comes within 4.4 % (session 29, scripts/rising_bubble3d.yaml).
+                      # A wider cell: --set params.W=0.0135 --set params.xo=0.0065
+  xo: "W/2"           # the orifice's axis (x = y = xo): keep it between lattice rows, a whole multiple
+                      # of dx (4.5 mm = 9 dx at W = 9 mm; W/2 = 6.75 mm at 13.5 mm sits on a row: use 6.5)
 domain:
   lo: [0.0, 0.0, -0.002]
-  hi: [0.009, 0.009, top]
+  hi: [W, W, top]
   periodic: [true, true, false]
 resolution:
   dx: 5.0e-4
@@ -176,24 +182,24 @@ interface:
   mobility: 1.0e-6    # 1/5 of the acoustic rule's: slows the dissolution of the small bubble (header)
 body_force: [0.0, 0.0, -9.81]
 fluid:
-  - shape: {box: {lo: [0.0, 0.0, 0.0], hi: [0.009, 0.009, 0.012]}}
+  - shape: {box: {lo: [0.0, 0.0, 0.0], hi: [W, W, H]}}
     phase: water
     pressure: "rho_l*g*(H - z)"
   - shape: {all: true}
     phase: air
     pressure: "where(z < H, rho_l*g*H, 0.0)"
 walls:
-  - shape: {difference: [{box: {lo: [-0.01, -0.01, -0.01], hi: [0.02, 0.02, 0.0]}},
-                         {cylinder: {center: [0.0045, 0.0045, 0.0], radius: "D/2", axis: 2, lo: -0.01, hi: 0.001}}]}
+  - shape: {difference: [{box: {lo: [-0.01, -0.01, -0.01], hi: [W + 0.01, W + 0.01, 0.0]}},
+                         {cylinder: {center: [xo, xo, 0.0], radius: "D/2", axis: 2, lo: -0.01, hi: 0.001}}]}
 inflow:
-  - shape: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: "D/2", axis: 2, lo: -0.002, hi: 0.0}}
+  - shape: {cylinder: {center: [xo, xo, 0.0], radius: "D/2", axis: 2, lo: -0.002, hi: 0.0}}
     direction: z+
     phase: air
     flow_rate: Q
     pressure: "rho_l*g*H"
     ramp_time: 0.002
 outflow:
-  - shape: {box: {lo: [0.0, 0.0, "top - 0.002"], hi: [0.009, 0.009, top]}}
+  - shape: {box: {lo: [0.0, 0.0, "top - 0.002"], hi: [W, W, top]}}
     direction: z+
     phases: [air]
     flow_rate: Q
@@ -202,8 +208,8 @@ diagnostics:
   bubbles:
     enabled: true
     phase: air
-    region: {box: {lo: [0.0, 0.0, 0.0], hi: [0.009, 0.009, 0.0115]}}
-    orifice: {cylinder: {center: [0.0045, 0.0045, 0.0], radius: "D/2 + 2.5e-4", axis: 2, lo: 0.0, hi: 0.0005}}
+    region: {box: {lo: [0.0, 0.0, 0.0], hi: [W, W, 0.0115]}}
+    orifice: {cylinder: {center: [xo, xo, 0.0], radius: "D/2 + 2.5e-4", axis: 2, lo: 0.0, hi: 0.0005}}
     every: 2.5e-4
     min_detached_volume: 5.0e-9   # 5 mm^3: at Q = 50 cm^3/min a start-up pinch-off of 1.9 mm^3 (potential form, session 9)
     min_separation_time: 1.0e-3   # a pinch-off stays apart (3.25 ms here); the potential form's neck flickers for 0.25-0.5 ms

@@ -29,7 +29,8 @@ def small_scene(out: Path, steps: int) -> dict:
     the inflow at three times the flow rate with a short ramp so that layers appear within the run."""
     raw = yaml.safe_load((ROOT / "configs/bubble.yaml").read_text())
     raw = copy.deepcopy(raw)
-    c = raw["inflow"][0]["shape"]["cylinder"]["center"][0]  # the orifice axis (x = y)
+    # the orifice axis (x = y) as the config resolves it (the scene writes it as params.xo)
+    c = validate(copy.deepcopy(raw))["inflow"][0]["shape"]["cylinder"]["center"][0]
     lo, hi = c - 0.0025, c + 0.0025
     H = 0.004
     raw["params"]["H"] = H
