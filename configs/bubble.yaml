@@ -128,6 +128,13 @@
 #                                        36.1: outside the band); no water left the domain (its highest particle
 #                                        16.5 mm).  Without params.top the pool rises out of the top from ~90 ms
 #                                        (session 26: 16 % of the water gone by 125 ms)
+#   --set params.W=0.0135 --set params.xo=0.0065 --set params.top=0.018 --set time.end=0.15
+#                                        a 13.5 mm cell (session 30, 28,499 particles, 2 ranks, 7,690 s in the time
+#                                        loop): detachments at 61.25-61.5 ms (93.7 mm^3) and 112.75-113.0 ms
+#                                        (79.9 mm^3), BUBBLING FREQUENCY 19.4 Hz (0.47 x Davidson-Schueler): the first
+#                                        bubble rises away at 0.17 m/s instead of being caught by the next gas, the
+#                                        second is caught once and leaves with 104 mm^3; 4 of 17,496 water particles
+#                                        splash out of the 18 mm top (for longer runs: params.top=0.020)
 #   --set params.Q=3.333e-6              another flow rate (with params.top=0.018, one rank, session 28: 200 cm^3/min
 #                                        detaches 187 mm^3 at 59.0-59.25 ms, 150: 160 mm^3 at 69.5-69.75 ms after a
 #                                        neck that reopened; the 9 mm cell confines these bubbles: docs/validation.md)
@@ -151,7 +158,8 @@ params:
   W: 0.009            # periodic cell width in x and y [m] (2 bubble diameters).  It confines the
                       # detached bubble: released at rest it rises 27 % less by 20 ms than in an
                       # 18 mm cell; 13.5 mm comes within 4.4 % (session 29, scripts/rising_bubble3d.yaml).
-                      # A wider cell: --set params.W=0.0135 --set params.xo=0.0065
+                      # A wider cell: --set params.W=0.0135 --set params.xo=0.0065 (the "Run it" line
+                      # in the header: 19.4 Hz there against 14.2 Hz here, the same detached volume)
   xo: "W/2"           # the orifice's axis (x = y = xo): keep it between lattice rows, a whole multiple
                       # of dx (4.5 mm = 9 dx at W = 9 mm; W/2 = 6.75 mm at 13.5 mm sits on a row: use 6.5)
 domain:
