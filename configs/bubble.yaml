@@ -135,6 +135,12 @@
 #                                        bubble rises away at 0.17 m/s instead of being caught by the next gas, the
 #                                        second is caught once and leaves with 104 mm^3; 4 of 17,496 water particles
 #                                        splash out of the 18 mm top (for longer runs: params.top=0.020)
+#   --set resolution.dx=4.0e-4 --set params.W=0.0088 --set params.xo=0.0046 --set params.top=0.0148
+#   --set interface.width=2.8e-4 --set interface.mobility=6.4e-7 --set eos.background_pressure=187.5 --set time.end=0.072
+#                                        refined once (session 31; 5 across the orifice, eps, M and p_b scaled with dx;
+#                                        19,538 particles, ~2 h on 2 ranks): the same growth and foot (2.02 mm) to ~57 ms,
+#                                        then a neck that takes 13 ms: DETACHES at 70.50-70.75 ms with 105.7 mm^3
+#                                        (+11 %, 2.59 x Davidson-Schueler); params.top=0.0152 keeps the splash out of the outlet
 #   --set params.Q=3.333e-6              another flow rate (with params.top=0.018, one rank, session 28: 200 cm^3/min
 #                                        detaches 187 mm^3 at 59.0-59.25 ms, 150: 160 mm^3 at 69.5-69.75 ms after a
 #                                        neck that reopened; the 9 mm cell confines these bubbles: docs/validation.md)
