@@ -569,16 +569,7 @@ class Solver:
         A["C"][:n_real] = C_start
         self.halo.refresh(P, ["C"])
         w, f = self.pair_values()
-        npair = self.nbr.shape[0]
-        if self._abuf.shape[0] < npair:
-            self._abuf = np.empty(int(npair * 1.2) + 16)
-            self._bbuf = np.empty(int(npair * 1.2) + 16)
-            self._jbuf = np.empty(int(npair * 1.2) + 16, dtype=self.nbr.dtype)
-        off = np.empty(n_real + 1, dtype=self.offsets.dtype)
-        lam = diffuse.laplacian_weights(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["vol"], m.kid,
-                                        m.h, m.dim, m.laplacian, off, self._jbuf, self._abuf, self._bbuf)
-        nz = int(off[n_real])
-        jj, wa, wb = self._jbuf[:nz], self._abuf[:nz], self._bbuf[:nz]
+        off, jj, wa, wb, lam = self._frozen_laplacians(P, f)
         lam = self.comm.max(max(lam, m.lattice_lambda))
         dt_ch = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, m.ch_factor)
         steps = max(1, int(math.ceil(dt / dt_ch * (1.0 - 1e-12))))
@@ -600,33 +591,64 @@ class Solver:
         self.timers.add("cahn_hilliard", time.perf_counter() - t0)
         return steps
 
-    def _relax_loop(self, P: Particles, w, f, steps: int, dt: float, lam: float) -> None:
-        """`steps` forward-Euler steps of the Cahn-Hilliard equation alone on frozen
-        particles (wall colour, lap C, phi, transport; C refreshed on ghosts after each);
-        dt shortens if the Laplacian's Gershgorin radius grows (a disordered start)."""
+    def _frozen_laplacians(self, P: Particles, f):
+        """The compacted pairs and weights of the two Cahn-Hilliard Laplacians on the
+        current (frozen) geometry, diffuse.laplacian_weights into buffers kept between
+        calls: (off, jj, wa, wb, lam), lam this rank's largest Gershgorin radius."""
         from .physics import diffuse
 
         m = self.model
         A = P.arrays
         n_real = P.n_real
+        npair = self.nbr.shape[0]
+        if self._abuf.shape[0] < npair:
+            self._abuf = np.empty(int(npair * 1.2) + 16)
+            self._bbuf = np.empty(int(npair * 1.2) + 16)
+            self._jbuf = np.empty(int(npair * 1.2) + 16, dtype=self.nbr.dtype)
+        off = np.empty(n_real + 1, dtype=self.offsets.dtype)
+        lam = diffuse.laplacian_weights(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["vol"], m.kid,
+                                        m.h, m.dim, m.laplacian, off, self._jbuf, self._abuf, self._bbuf)
+        nz = int(off[n_real])
+        return off, self._jbuf[:nz], self._abuf[:nz], self._bbuf[:nz], float(lam)
+
+    def _relax_loop(self, P: Particles, w, f, steps: int, dt: float, lam: float) -> None:
+        """`steps` forward-Euler steps of the Cahn-Hilliard equation alone on frozen
+        particles (wall colour, lap C, phi, transport; C refreshed on ghosts after each);
+        dt shortens if the Laplacian's Gershgorin radius exceeds lam (a disordered start):
+        after the first step, as when the radius was measured in each step's transport.
+        The particles do not move, so both Laplacians are sparse products with weights
+        computed once (_frozen_laplacians, as the sub-cycled step): about a fifth of the
+        cost of evaluating the kernel pairs each step (colour_derivatives, transport),
+        which give the same sums up to round-off.  grad C (for the equilibrium shift) is
+        evaluated in the last step only, at the colour that step starts from."""
+        from .physics import diffuse
+
+        if steps <= 0:
+            return
+        m = self.model
+        A = P.arrays
+        n_real = P.n_real
+        off, jj, wa, wb, lam_w = self._frozen_laplacians(P, f)
+        lam_w = self.comm.max(lam_w)
         lap = np.empty(n_real)
         dC = np.empty(n_real)
         fl_r = A["kind"][:n_real] == 0
         has_walls = self.has_walls
-        for _ in range(steps):
+        for step in range(steps):
             if has_walls:
                 diffuse.wall_colour(n_real, self.offsets, self.nbr, w, A["x"], A["kind"], A["C"], m.cos_theta,
                                     m.eps, m.dim, A["C"])
                 self.halo.refresh(P, ["C"])
-            diffuse.colour_derivatives(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["C"], A["vol"],
-                                       m.kid, m.h, m.dim, m.laplacian, lap, A["gC"])
+            if step == steps - 1:
+                diffuse.colour_derivatives(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["C"], A["vol"],
+                                           m.kid, m.h, m.dim, m.laplacian, lap, A["gC"])
+            else:
+                diffuse.weighted_laplacian(n_real, off, jj, A["kind"], A["C"], wa, 1.0, lap)
             diffuse.chemical_potential(n_real, A["kind"], A["C"], lap, m.beta, m.kappa, A["phi"])
             self.halo.refresh(P, ["phi"])
-            lam_now = diffuse.transport(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["phi"], A["vol"],
-                                        m.kid, m.h, m.dim, m.laplacian, m.mobility, dC)
+            diffuse.weighted_laplacian(n_real, off, jj, A["kind"], A["phi"], wb, m.mobility, dC)
             A["C"][:n_real][fl_r] += dt * dC[fl_r]
             self.halo.refresh(P, ["C"])
-            lam_now = self.comm.max(lam_now)  # (collective on every rank, every step)
-            if lam_now > lam:  # (disordered start) stay inside the stability bound
-                lam = lam_now
+            if step == 0 and lam_w > lam:  # (disordered start) stay inside the stability bound
+                lam = lam_w
                 dt = diffuse.time_step_limit(m.mobility, m.beta, m.kappa, lam, 0.5)
