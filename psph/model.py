@@ -76,6 +76,7 @@ class Model:
     relax_time: float = 0.0  # initial relaxation, in interface times eps^2 / (M beta)
     tension_scale: float = 1.0  # sigma / sigma_h of the Korteweg stress (interface.tension_calibration)
     equilibrium_start: bool = False  # shift the bulk colour to the interfaces' equilibrium after the relaxation
+    wall_stress_mirror: bool = False  # interface.wall_stress: mirror (the fluid particle's stress for its wall neighbours')
 
     @property
     def c_max(self) -> float:
@@ -294,4 +295,5 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
                 ch_factor=float(t["cahn_hilliard_factor"]), lattice_lambda=lam,
                 ch_subcycled=subcycled,
                 relax_time=float(itf["relax_time"]), tension_scale=scale,
-                equilibrium_start=bool(itf.get("equilibrium_start", False)))
+                equilibrium_start=bool(itf.get("equilibrium_start", False)),
+                wall_stress_mirror=itf.get("wall_stress", "wall") == "mirror" and itf["form"] == "stress")

@@ -71,6 +71,10 @@ def physics_hash(cfg: dict) -> str:
         if not (itf.get("tension_calibration") and itf.get("model") == "diffuse" and itf.get("form") == "stress"):
             itf.pop("tension_calibration", None)
         itf.pop("equilibrium_start", None)  # (session 18: the fresh start's colour only, never a restart's)
+        # interface.wall_stress (session 32) acts on the diffuse stress form only; hashed there
+        # when mirror (earlier checkpoints restart with the walls' own stress)
+        if not (itf.get("wall_stress") == "mirror" and itf.get("model") == "diffuse" and itf.get("form") == "stress"):
+            itf.pop("wall_stress", None)
         sub["interface"] = itf
     return hashlib.sha256(json.dumps(sub, sort_keys=True, default=str).encode()).hexdigest()[:16]
 

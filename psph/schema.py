@@ -307,6 +307,15 @@ SCHEMA = Section(
                                              "from which a drop gives colour to the ambient until it is "
                                              "saturated and shrinks (static drop, 40 per diameter: R -1.5 %; "
                                              "docs/model.md)"),
+                "wall_stress": Key("choice", default="wall", choices=("wall", "mirror"),
+                                   doc="diffuse stress form (ignored otherwise): the Korteweg stress a wall "
+                                       "neighbour brings into a fluid particle's pair sum. wall: the wall's own, "
+                                       "from the gradient of its wetting colour (wall layers with no fluid "
+                                       "neighbour keep their colour); mirror: the fluid particle's own stress "
+                                       "(a zero-gradient continuation into the wall; the wetting then acts "
+                                       "through the colour only). Both exert no force for a uniform stress. "
+                                       "The orifice scene's foot: ~1.6 mm with mirror against ~2.1 mm "
+                                       "(docs/validation.md, Session 32)"),
                 "relax_time": Key("float", default=5.0, min=0,
                                   doc="diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the "
                                       "equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) "

@@ -486,8 +486,9 @@ class Solver:
                 self._qbuf = np.empty((int(P.n * 1.2) + 16, 3, 3))
             q = self._qbuf[:P.n]
             # Korteweg (Eq. 4), walls included with the gradient of their wetting colour
+            # (wall_stress mirror: the walls' stress is not read, they keep q = 0)
             csf.volume_stress(P.n, A["kind"], A["vol"], A["gC"], m.kappa * m.tension_scale, m.dim, q, False,
-                              self.has_walls)
+                              self.has_walls and not m.wall_stress_mirror)
         else:
             q = self._qbuf[:0]
         out = dC if dC is not None else np.empty(n_real)
@@ -495,7 +496,7 @@ class Solver:
         # pair traffic of this stage; bench 2d_di).
         self.ch_lambda = diffuse.force_and_transport(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q,
                                                      A["C"], A["phi"], A["rho"], A["vol"], m.kid, m.h, m.dim,
-                                                     m.laplacian, stress, m.mobility, a, out)
+                                                     m.laplacian, stress, m.mobility, a, out, m.wall_stress_mirror)
         if stress and m.artificial_stress > 0.0:  # (the tension of the stress applied above)
             self._artificial_stress(P, f, A["gC"], m.kappa * m.tension_scale, False, a)
         self.timers.add("diffuse", time.perf_counter() - t0)

@@ -340,12 +340,14 @@ def weighted_laplacian(n_query, offsets, nbr, kind, u, wts, scale, out):
 
 @njit(cache=True, fastmath=False)
 def force_and_transport(n_query, offsets, nbr, f, x, kind, m, q, C, phi, rho, vol, kid, h, dim, form,
-                        stress, M, a_out, dC_out):
+                        stress, M, a_out, dC_out, wall_mirror=False):
     """The capillary force (stress: Eq. (4) with q = V^2 Pi from csf.volume_stress with
     per_length=False; else the
     potential form -C grad phi / rho) added to a_out, and dC/dt of Eq. (3), in one pass
     over the pairs (the stress sum of csf.stress_force and the sum of transport).
-    Returns the largest Gershgorin radius of the Laplacian."""
+    wall_mirror (stress form, interface.wall_stress: mirror): a wall neighbour j enters
+    the stress sum with q_i in place of q_j.  Returns the largest Gershgorin radius of
+    the Laplacian."""
     eta2 = ETA2_FACTOR * h * h
     lam = 0.0
     for i in range(n_query):
@@ -372,8 +374,13 @@ def force_and_transport(n_query, offsets, nbr, f, x, kind, m, q, C, phi, rho, vo
             g2 = fk * x2
             if kind[j] != 0:
                 # a wall neighbour: its Korteweg stress (stress form) closes the kernel
-                # support at the wall; no transport through it, no phi (potential form)
-                if stress:
+                # support at the wall; no transport through it, no phi (potential form).
+                # wall_mirror: the fluid particle's own stress closes it instead (q_j := q_i)
+                if stress and wall_mirror:
+                    acc0 += 2.0 * (q[i, 0, 0] * g0 + q[i, 0, 1] * g1 + q[i, 0, 2] * g2)
+                    acc1 += 2.0 * (q[i, 1, 0] * g0 + q[i, 1, 1] * g1 + q[i, 1, 2] * g2)
+                    acc2 += 2.0 * (q[i, 2, 0] * g0 + q[i, 2, 1] * g1 + q[i, 2, 2] * g2)
+                elif stress:
                     acc0 += (q[i, 0, 0] + q[j, 0, 0]) * g0 + (q[i, 0, 1] + q[j, 0, 1]) * g1 + (q[i, 0, 2] + q[j, 0, 2]) * g2
                     acc1 += (q[i, 1, 0] + q[j, 1, 0]) * g0 + (q[i, 1, 1] + q[j, 1, 1]) * g1 + (q[i, 1, 2] + q[j, 1, 2]) * g2
                     acc2 += (q[i, 2, 0] + q[j, 2, 0]) * g0 + (q[i, 2, 1] + q[j, 2, 1]) * g1 + (q[i, 2, 2] + q[j, 2, 2]) * g2

@@ -257,6 +257,44 @@ def test_stress_force_of_a_uniform_stress_vanishes_at_a_wall(dim):
     scale = float(np.abs(a_one).max())
     assert scale > 1e-3  # the one-sided sum is far from zero
     assert np.abs(a).max() < 1e-9 * scale, (a, a_one)
+    # interface.wall_stress: mirror (the fluid particle's own stress for its wall
+    # neighbours'): no force either, and the walls' stress is not read (noise there changes
+    # nothing), while the default's sum does read it
+    q_noise = q.copy()
+    q_noise[kind == 1] = np.random.default_rng(3).normal(size=(int(kind.sum()), 3, 3))
+    a_mirror = np.zeros((1, dim))
+    diffuse.force_and_transport(1, offsets, nbr, f, pts, kind, vol.copy(), q_noise, C, zeros, np.ones(n), vol, kid,
+                                h, dim, 0, True, 0.0, a_mirror, np.empty(1), True)
+    assert np.abs(a_mirror).max() < 1e-9 * scale, a_mirror
+    a_noise = np.zeros((1, dim))
+    diffuse.force_and_transport(1, offsets, nbr, f, pts, kind, vol.copy(), q_noise, C, zeros, np.ones(n), vol, kid,
+                                h, dim, 0, True, 0.0, a_noise, np.empty(1))
+    assert np.abs(a_noise).max() > 1e-3 * scale
+
+
+def test_wall_stress_mirror_acts_on_the_diffuse_stress_form_only_and_is_hashed():
+    """interface.wall_stress (session 32): mirror sets the model's flag for the diffuse
+    stress form only; the physics hash changes only where it acts (earlier checkpoints,
+    written before the key, restart with the default)."""
+    from psph.run import physics_hash
+
+    raw = _drop_raw()
+    mir = copy.deepcopy(raw)
+    mir["interface"]["wall_stress"] = "mirror"
+    assert build_model(validate(copy.deepcopy(mir))).wall_stress_mirror
+    assert not build_model(validate(copy.deepcopy(raw))).wall_stress_mirror
+    assert physics_hash(validate(copy.deepcopy(raw))) != physics_hash(validate(copy.deepcopy(mir)))
+    wall = copy.deepcopy(raw)
+    wall["interface"]["wall_stress"] = "wall"
+    assert physics_hash(validate(copy.deepcopy(raw))) == physics_hash(validate(wall))
+    pot, pot_mir = copy.deepcopy(raw), copy.deepcopy(mir)
+    pot["interface"]["form"] = pot_mir["interface"]["form"] = "potential"
+    assert not build_model(validate(copy.deepcopy(pot_mir))).wall_stress_mirror
+    assert physics_hash(validate(pot)) == physics_hash(validate(pot_mir))
+    bad = copy.deepcopy(raw)
+    bad["interface"]["wall_stress"] = "mirrored"
+    with pytest.raises(ConfigError, match="wall_stress"):
+        validate(bad)
 
 
 def test_potential_force_vanishes_for_uniform_phi():
