@@ -141,6 +141,12 @@
 #                                        19,538 particles, ~2 h on 2 ranks): the same growth and foot (2.02 mm) to ~57 ms,
 #                                        then a neck that takes 13 ms: DETACHES at 70.50-70.75 ms with 105.7 mm^3
 #                                        (+11 %, 2.59 x Davidson-Schueler); params.top=0.0152 keeps the splash out of the outlet
+#   --set interface.wall_stress=mirror   the walls close the Korteweg stress sum with the fluid particle's own stress
+#                                        (session 32, 2 ranks): the foot stays at ~1.6 mm to 25 ms, then at the rim
+#                                        (0.4-0.9 mm, a long neck); DETACHES at 53.00-53.25 ms with 86.5 mm^3 (2.12 x
+#                                        Davidson-Schueler, -9 %), re-joined by the next gas 3 ms later
+#   --set interface.contact_angle=90     a neutral plate (session 32): the same growth and foot (median 2.13 mm against
+#                                        2.15), no detachment by 68 ms (105 mm^3 attached, 7.6 mm tall)
 #   --set params.Q=3.333e-6              another flow rate (with params.top=0.018, one rank, session 28: 200 cm^3/min
 #                                        detaches 187 mm^3 at 59.0-59.25 ms, 150: 160 mm^3 at 69.5-69.75 ms after a
 #                                        neck that reopened; the 9 mm cell confines these bubbles: docs/validation.md)

@@ -109,6 +109,8 @@ class Model:
                f"contact angle {math.degrees(math.acos(max(-1.0, min(1.0, self.cos_theta)))):g} deg"
                + (f", Korteweg stress x {self.tension_scale:.4f} (discrete flat-interface tension "
                   f"{1.0 / self.tension_scale:.4f} sigma)" if self.tension_scale != 1.0 else "")
+               + (", walls close the stress sum with the fluid particle's own stress (wall_stress mirror)"
+                  if self.wall_stress_mirror else "")
                if self.interface == "diffuse" else "")
         )
 

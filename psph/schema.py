@@ -314,8 +314,8 @@ SCHEMA = Section(
                                        "neighbour keep their colour); mirror: the fluid particle's own stress "
                                        "(a zero-gradient continuation into the wall; the wetting then acts "
                                        "through the colour only). Both exert no force for a uniform stress. "
-                                       "The orifice scene's foot: ~1.6 mm with mirror against ~2.1 mm "
-                                       "(docs/validation.md, Session 32)"),
+                                       "The orifice scene's foot: ~1.6 mm, then at the rim, with mirror against "
+                                       "~2.1 mm (docs/validation.md, Session 32)"),
                 "relax_time": Key("float", default=5.0, min=0,
                                   doc="diffuse, fresh start only: relax the initial sharp colour (+1 / -1) to the "
                                       "equilibrium profile with the Cahn-Hilliard equation alone (particles frozen) "

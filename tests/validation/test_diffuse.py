@@ -282,6 +282,8 @@ def test_wall_stress_mirror_acts_on_the_diffuse_stress_form_only_and_is_hashed()
     mir = copy.deepcopy(raw)
     mir["interface"]["wall_stress"] = "mirror"
     assert build_model(validate(copy.deepcopy(mir))).wall_stress_mirror
+    assert "wall_stress mirror" in build_model(validate(copy.deepcopy(mir))).summary()
+    assert "wall_stress" not in build_model(validate(copy.deepcopy(raw))).summary()
     assert not build_model(validate(copy.deepcopy(raw))).wall_stress_mirror
     assert physics_hash(validate(copy.deepcopy(raw))) != physics_hash(validate(copy.deepcopy(mir)))
     wall = copy.deepcopy(raw)
