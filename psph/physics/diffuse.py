@@ -253,7 +253,9 @@ def chemical_potential(n_query, kind, C, lapC, beta, kappa, phi_out):
 @njit(cache=True, fastmath=False)
 def transport(n_query, offsets, nbr, f, x, kind, phi, vol, kid, h, dim, form, M, dC_out):
     """Eq. (3): dC/dt of the fluid particles i < n_query.  Returns the largest
-    Gershgorin radius sum_j V_ij |g_ij| of the Laplacian (for the time-step limit)."""
+    Gershgorin radius sum_j V_ij |g_ij| of the Laplacian (for the time-step limit).
+    (The solver uses force_and_transport in a step and the frozen-particle weights of
+    laplacian_weights otherwise; this pair form is their reference in the tests.)"""
     eta2 = ETA2_FACTOR * h * h
     lam = 0.0
     for i in range(n_query):

@@ -512,6 +512,50 @@ def test_auto_mobility_and_scheme(comm):
     assert mb.mobility == pytest.approx(_acoustic_mobility(mb), rel=1e-9)
 
 
+@pytest.mark.parametrize("form", [0, 1])
+def test_frozen_particle_weights_give_the_pair_kernels_laplacians(form):
+    """The relaxation and the sub-cycled step apply the two Laplacians as sparse products
+    with weights computed once (laplacian_weights + weighted_laplacian); they must give
+    what the pair kernels evaluate each time (colour_derivatives' lap C, walls with their
+    colour; transport's M lap phi, no flux through walls, and its Gershgorin radius), on a
+    disordered set with walls, with both Laplacian forms."""
+    from psph.kernels.neighbours import build_neighbour_list
+    from psph.kernels.smoothing import KERNELS, pair_wf
+
+    rng = np.random.default_rng(7)
+    kid = list(KERNELS).index("wendland_c2")
+    dim, dx, h = 2, 0.1, 0.13
+    ax = (np.arange(-6, 7) + 0.5) * dx
+    pts = np.stack(np.meshgrid(ax, ax, indexing="ij"), axis=-1).reshape(-1, dim)
+    kind = (pts[:, 1] < -0.3).astype(np.int8)  # three rows of wall at the bottom
+    pts = np.ascontiguousarray(pts + np.where(kind[:, None] == 0, rng.uniform(-0.2, 0.2, pts.shape) * dx, 0.0))
+    n = pts.shape[0]
+    offsets, nbr = build_neighbour_list(pts, n, n, 2.2 * h)  # (a skin: pairs beyond the support)
+    w, f = pair_wf(kid, dim, h, pts, offsets, nbr, n)
+    C = np.tanh((pts[:, 0] + 0.3 * pts[:, 1]) / 0.15)
+    phi = np.sin(3.0 * pts[:, 0]) * np.cos(2.0 * pts[:, 1])
+    vol = dx ** dim * rng.uniform(0.9, 1.1, n)
+    lap_ref, g = np.empty(n), np.empty((n, dim))
+    diffuse.colour_derivatives(n, offsets, nbr, f, pts, kind, C, vol, kid, h, dim, form, lap_ref, g)
+    M = 0.7
+    dC_ref = np.empty(n)
+    lam_ref = diffuse.transport(n, offsets, nbr, f, pts, kind, phi, vol, kid, h, dim, form, M, dC_ref)
+    off = np.empty(n + 1, dtype=offsets.dtype)
+    jj = np.empty(nbr.shape[0], dtype=nbr.dtype)
+    wa, wb = np.empty(nbr.shape[0]), np.empty(nbr.shape[0])
+    lam = diffuse.laplacian_weights(n, offsets, nbr, f, pts, kind, vol, kid, h, dim, form, off, jj, wa, wb)
+    assert off[n] < nbr.shape[0]  # the skin's pairs are compacted away
+    lap, dC = np.empty(n), np.empty(n)
+    diffuse.weighted_laplacian(n, off, jj, kind, C, wa, 1.0, lap)
+    diffuse.weighted_laplacian(n, off, jj, kind, phi, wb, M, dC)
+    fl = kind == 0
+    assert np.abs(lap_ref[fl]).max() > 1.0 and np.abs(dC_ref[fl]).max() > 1.0
+    assert np.allclose(lap[fl], lap_ref[fl], rtol=0, atol=1e-12 * np.abs(lap_ref[fl]).max())
+    assert np.allclose(dC[fl], dC_ref[fl], rtol=0, atol=1e-12 * np.abs(dC_ref[fl]).max())
+    assert np.all(dC[~fl] == 0.0) and np.all(lap[~fl] == 0.0)
+    assert lam == pytest.approx(lam_ref, rel=1e-12)
+
+
 def test_cahn_hilliard_time_step_limit(comm):
     raw = _drop_raw()
     raw["time"]["cahn_hilliard"] = "coupled"
