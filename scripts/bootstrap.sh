@@ -64,14 +64,22 @@ pip install --upgrade pip wheel "setuptools>=77"
 
 # ---- 3. numba/numpy first (numba pins the numpy range), then the MPI builds --
 pip install numba "cython>=3" pkgconfig
+# The two source builds are most of a fresh bootstrap.  They compile Cython wrappers
+# around the MPI and HDF5 libraries (which keep their own optimisation): at -O1 without
+# debug info they build in about half the time of Python's default -g -O2 (mpi4py 5.1 ->
+# ~2.5 min, h5py 5.6 -> ~2 min on the 2-core machine; measured in session 33), and a
+# Sendrecv + Allreduce + allreduce round on 2 ranks costs the same (30-34 us against
+# 27-34 us; -O0 would cost 42-56 us).  PSPH_BUILD_CFLAGS overrides the flags ("" keeps
+# Python's defaults).
+build_cflags="${PSPH_BUILD_CFLAGS--O1 -g0}"
 if ! "$vpy" -c 'import mpi4py.MPI' 2>/dev/null; then
-  log "building mpi4py from source (a few minutes)"
-  MPICC="$(command -v mpicc)" pip install --no-binary mpi4py --no-cache-dir mpi4py
+  log "building mpi4py from source (CFLAGS '$build_cflags'; a few minutes)"
+  MPICC="$(command -v mpicc)" CFLAGS="$build_cflags" pip install --no-binary mpi4py --no-cache-dir mpi4py
 fi
 if ! "$vpy" -c 'import h5py, sys; sys.exit(not h5py.get_config().mpi)' 2>/dev/null; then
-  log "building h5py with MPI from source (a few minutes)"
+  log "building h5py with MPI from source (CFLAGS '$build_cflags'; a few minutes)"
   pip uninstall -y h5py >/dev/null 2>&1 || true
-  CC=mpicc HDF5_MPI=ON HDF5_PKGCONFIG_NAME="${HDF5_PKGCONFIG_NAME:-hdf5-mpich}" \
+  CC=mpicc CFLAGS="$build_cflags" HDF5_MPI=ON HDF5_PKGCONFIG_NAME="${HDF5_PKGCONFIG_NAME:-hdf5-mpich}" \
     pip install --no-binary h5py --no-build-isolation --no-cache-dir h5py
 fi
 

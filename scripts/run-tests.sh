@@ -13,11 +13,15 @@ if [[ "$what" == all || "$what" == serial ]]; then
   echo "=== serial tests ==="
   # Two workers (pytest-xdist) on the 2-core machines: a module or class stays on one
   # worker (loadscope), so a module fixture that runs a case once is not run twice.
-  # PSPH_TEST_WORKERS=0 runs in this process.
+  # The scopes go out in collection order, which tests/conftest.py sorts longest first
+  # (--no-loadscope-reorder: xdist's own reorder, most tests first, left the two ~8 min
+  # filament tests for the end).  PSPH_TEST_WORKERS=0 runs in this process.
   workers="${PSPH_TEST_WORKERS:-2}"
   par=()
   if [[ "$workers" != 0 ]] && "$py" -c 'import xdist' 2>/dev/null; then
     par=(-n "$workers" --dist loadscope)
+    help="$("$py" -m pytest --help 2>/dev/null)"  # (not a pipe into grep -q: pipefail)
+    [[ "$help" == *--no-loadscope-reorder* ]] && par+=(--no-loadscope-reorder)
   fi
   timeout 2400 "$py" -m pytest -q -p no:cacheprovider ${par[@]+"${par[@]}"} --durations=15 tests/unit tests/validation
   s=$?

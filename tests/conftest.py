@@ -17,3 +17,60 @@ def psph_cmd():
 @pytest.fixture(scope="session")
 def root():
     return ROOT
+
+
+# ---- order of the serial run on two workers ----------------------------------------------
+# scripts/run-tests.sh runs tests/unit and tests/validation on two pytest-xdist workers with
+# --dist loadscope (a module, or a class, stays on one worker) and --no-loadscope-reorder.
+# xdist then hands the scopes out in collection order, a worker taking the next scope when it
+# is done.  Its default reorder (most tests first) queued the two filament classes, one test of
+# ~8 min each, last, so the run ended with them.  Here the scopes that cost most start first
+# (longest processing time first), and the many short scopes fill in around them.  The figures
+# are each scope's measured seconds (session 33, cold Numba caches, both workers busy: the
+# --durations of a CI-like run); they only order the run, nothing asserts them, and a scope
+# not listed keeps its collection order after the listed ones.
+SCOPE_SECONDS = {
+    "tests/validation/test_filament.py::TestCsfFilament": 538,
+    "tests/validation/test_filament.py::TestDiffuseFilament": 453,
+    "tests/validation/test_hard_cases.py": 400,
+    "tests/validation/test_csf.py": 175,
+    "tests/validation/test_diffuse.py": 230,
+    "tests/validation/test_single_phase.py": 90,
+    "tests/validation/test_artificial_stress.py": 60,
+    "tests/unit/test_rank_independence.py": 60,
+    "tests/unit/test_restart.py": 80,
+    "tests/unit/test_jobs.py": 55,
+    "tests/unit/test_bubble3d.py": 53,
+}
+
+
+def _scope(nodeid: str) -> str:
+    return nodeid.rsplit("::", 1)[0]  # as xdist's loadscope groups a test
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {s: i for i, s in enumerate(sorted(SCOPE_SECONDS, key=lambda s: -SCOPE_SECONDS[s]))}
+
+    def key(item):
+        scope = _scope(item.nodeid)
+        module = item.nodeid.split("::", 1)[0]
+        return rank.get(scope, rank.get(module, len(rank)))
+
+    items.sort(key=key)  # stable: a scope's tests, and the unlisted scopes, keep their order
+
+
+# PSPH_TEST_TIMELINE=FILE: each test's worker, start and end (s since the epoch) appended to
+# FILE (one line per test; the workers append to the same file), to see how a run spreads.
+_TIMELINE = os.environ.get("PSPH_TEST_TIMELINE")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    import time
+
+    t0 = time.time()
+    yield
+    if _TIMELINE:
+        worker = os.environ.get("PYTEST_XDIST_WORKER", "main")
+        with open(_TIMELINE, "a") as f:
+            f.write(f"{worker} {t0:.2f} {time.time():.2f} {item.nodeid}\n")
