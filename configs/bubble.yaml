@@ -35,9 +35,11 @@
 # and 1.98 x Tate (46.2 mm^3) for the 2 mm orifice, i.e. OUTSIDE the band of
 # the correlations; Tate's balance with the foot's diameter (4.4 mm) instead
 # of the orifice's gives 101 mm^3, 10 % above the measured volume: the
-# detached volume is set by the foot, not the orifice (session 9 rerun,
+# detached volume looked set by the foot, not the orifice (session 9 rerun,
 # the same detachment: the foot's median while the bubble grew 1.92 mm,
-# Tate with it 88.7 mm^3).  The second bubble
+# Tate with it 88.7 mm^3); but held at the rim (interface.wall_stress=mirror,
+# sessions 32-33) the bubble detaches as large, 86.5 and 94.7 mm^3, so the
+# foot is not what sets it.  The second bubble
 # grows from the remainder; a frequency needs two detachments, not in the
 # default end time (with the current defaults: 14.2 Hz, the "--set time.end=0.15"
 # line under "Run it"; older:) session 13 ran on to 0.14 s (1 rank, 6,258 s): pinch-offs
@@ -144,7 +146,9 @@
 #   --set interface.wall_stress=mirror   the walls close the Korteweg stress sum with the fluid particle's own stress
 #                                        (session 32, 2 ranks): the foot stays at ~1.6 mm to 25 ms, then at the rim
 #                                        (0.4-0.9 mm, a long neck); DETACHES at 53.00-53.25 ms with 86.5 mm^3 (2.12 x
-#                                        Davidson-Schueler, -9 %), re-joined by the next gas 3 ms later
+#                                        Davidson-Schueler), re-joined by the next gas 3 ms later; a second realisation
+#                                        (with params.top=0.018, session 33) at 59.25-59.5 ms with 94.7 mm^3 (2.32 x),
+#                                        as large as the default: the narrower foot does not make the bubble smaller
 #   --set interface.contact_angle=90     a neutral plate (session 32): the same growth and foot (median 2.13 mm against
 #                                        2.15), no detachment by 68 ms (105 mm^3 attached, 7.6 mm tall)
 #   --set params.Q=3.333e-6              another flow rate (with params.top=0.018, one rank, session 28: 200 cm^3/min
