@@ -27,20 +27,21 @@ def root():
 # ~8 min each, last, so the run ended with them.  Here the scopes that cost most start first
 # (longest processing time first), and the many short scopes fill in around them.  The figures
 # are each scope's measured seconds (session 33, cold Numba caches, both workers busy: the
-# --durations of a CI-like run); they only order the run, nothing asserts them, and a scope
+# PSPH_TEST_TIMELINE of a CI-like run, below); they only order the run, nothing asserts them, and a scope
 # not listed keeps its collection order after the listed ones.
 SCOPE_SECONDS = {
-    "tests/validation/test_filament.py::TestCsfFilament": 538,
-    "tests/validation/test_filament.py::TestDiffuseFilament": 453,
-    "tests/validation/test_hard_cases.py": 400,
-    "tests/validation/test_csf.py": 175,
-    "tests/validation/test_diffuse.py": 230,
-    "tests/validation/test_single_phase.py": 90,
-    "tests/validation/test_artificial_stress.py": 60,
-    "tests/unit/test_rank_independence.py": 60,
-    "tests/unit/test_restart.py": 80,
-    "tests/unit/test_jobs.py": 55,
-    "tests/unit/test_bubble3d.py": 53,
+    "tests/validation/test_filament.py::TestCsfFilament": 595,
+    "tests/validation/test_filament.py::TestDiffuseFilament": 481,
+    "tests/validation/test_hard_cases.py": 419,
+    "tests/validation/test_diffuse.py": 179,
+    "tests/validation/test_csf.py": 170,
+    "tests/validation/test_single_phase.py": 99,
+    "tests/unit/test_restart.py": 89,
+    "tests/validation/test_artificial_stress.py": 77,
+    "tests/unit/test_bubble3d.py": 71,
+    "tests/unit/test_rank_independence.py": 47,
+    "tests/unit/test_jobs.py": 30,
+    "tests/unit/test_inflow.py": 29,
 }
 
 
