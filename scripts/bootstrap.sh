@@ -67,7 +67,7 @@ pip install numba "cython>=3" pkgconfig
 # The two source builds are most of a fresh bootstrap.  They compile Cython wrappers
 # around the MPI and HDF5 libraries (which keep their own optimisation): at -O1 without
 # debug info they build in about half the time of Python's default -g -O2 (mpi4py 5.1 ->
-# ~2.5 min, h5py 5.6 -> ~2 min on the 2-core machine; measured in session 33), and a
+# 2.4 min, h5py 5.6 -> 2.5 min on the 2-core machine; measured in session 33), and a
 # Sendrecv + Allreduce + allreduce round on 2 ranks costs the same (30-34 us against
 # 27-34 us; -O0 would cost 42-56 us).  PSPH_BUILD_CFLAGS overrides the flags ("" keeps
 # Python's defaults).
