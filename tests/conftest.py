@@ -65,6 +65,14 @@ def pytest_collection_modifyitems(config, items):
 _TIMELINE = os.environ.get("PSPH_TEST_TIMELINE")
 
 
+def pytest_configure(config):
+    if _TIMELINE:  # refuse an unwritable path once, before any test runs (not in every test)
+        try:
+            open(_TIMELINE, "a").close()
+        except OSError as e:
+            raise pytest.UsageError(f"PSPH_TEST_TIMELINE={_TIMELINE!r} cannot be written: {e}") from None
+
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item, nextitem):
     import time
