@@ -183,6 +183,9 @@ def rows(runs: list[ModelRun]) -> list[dict]:
         refs = next((d["summary"].get("references", {}) for d in drop.values() if d and d["summary"]), {})
         late = lambda key: {m: float(d["summary"].get(key, math.nan)) if d else math.nan for m, d in drop.items()}
         add("drop deformation D (late mean)", "", refs.get("D"), "rel", late("D_late_mean"))
+        # the window's extremes: a mean of a shape still wandering is not a steady value
+        add("drop deformation D (late minimum)", "", refs.get("D"), "rel", late("D_late_min"))
+        add("drop deformation D (late maximum)", "", refs.get("D"), "rel", late("D_late_max"))
         add("drop angle (late mean)", "deg", refs.get("angle"), "abs", late("angle_late_mean"))
         add("drop velocity (late mean)", "m/s", refs.get("velocity"), "rel", late("velocity_late_mean"))
         vol = {}

@@ -387,7 +387,12 @@ class DropMonitor(TimedSampler):
             out[name] = float(rows[col][-1])
             vals = rows[col][late]
             # (all NaN: the angle of a drop still round, tips of a drop with a hole on its axis)
-            out[name + "_late_mean"] = float(np.nanmean(vals)) if np.isfinite(vals).any() else float("nan")
+            ok = np.isfinite(vals)
+            out[name + "_late_mean"] = float(vals[ok].mean()) if ok.any() else float("nan")
+            # the window's spread says whether the drop has settled (a mean of a shape still
+            # wandering is not a steady value: the 3D shear drop at N = 10 wanders by +-3 % in D)
+            out[name + "_late_min"] = float(vals[ok].min()) if ok.any() else float("nan")
+            out[name + "_late_max"] = float(vals[ok].max()) if ok.any() else float("nan")
         out["late_from"] = float(t[late][0])
         out["references"] = dict(self.refs)
         return out
@@ -410,9 +415,10 @@ class DropMonitor(TimedSampler):
             if name in s["references"]:
                 ref = s["references"][name]
                 val = s[name + "_late_mean"]
-                rel = (val - ref) / ref if ref else float("nan")
-                self.log.info(f"drop {name}: {val:.4g}{unit} (late mean) against the reference {ref:.4g}{unit}: "
-                              f"{100 * rel:+.1f} %")
+                lo, hi = s.get(name + "_late_min", math.nan), s.get(name + "_late_max", math.nan)
+                rel = (lambda v: 100 * (v - ref) / ref if ref else float("nan"))
+                self.log.info(f"drop {name}: {val:.4g}{unit} (late mean; {lo:.4g} to {hi:.4g}) against the "
+                              f"reference {ref:.4g}{unit}: {rel(val):+.1f} % ({rel(lo):+.1f} to {rel(hi):+.1f} %)")
         if self.plot:
             self.plot_series()
 

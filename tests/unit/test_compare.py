@@ -1,6 +1,7 @@
 """`python -m psph compare`: both interface models on one scene, one report."""
 from __future__ import annotations
 
+import csv
 import json
 
 import pytest
@@ -22,6 +23,12 @@ def test_compare_writes_a_side_by_side_report(tmp_path):
     for m in ("csf", "diffuse"):
         s = json.loads((out / m / "drop_summary.json").read_text())
         assert row["values"][m] == pytest.approx(s["D_late_mean"])
+        # the late window's extremes bracket its mean and are values of the series itself
+        lo = next(r for r in rep["table"] if r["quantity"] == "drop deformation D (late minimum)")["values"][m]
+        hi = next(r for r in rep["table"] if r["quantity"] == "drop deformation D (late maximum)")["values"][m]
+        assert lo <= s["D_late_mean"] <= hi
+        D = [float(r["D"]) for r in csv.DictReader(open(out / m / "drops.csv"))]
+        assert lo in D and hi in D
         assert (out / m / "drops.csv").exists() and (out / m / "particles.xdmf").exists()
     md = (out / "report.md").read_text()
     assert "| csf | completed |" in md and "| diffuse | completed |" in md
