@@ -17,8 +17,10 @@
 #   theta = pi/4 - Ca (2 lam + 3)(19 lam + 16) / (80 (1 + lam))
 #   Ca = 0.1, lam = 1: D = 0.109, theta = 38.7 deg.  Breakup above Ca_c ~ 0.42.
 # The scene is confined (a/H = 1/3) and periodic (images 6a apart along x,
-# 4a along z), which raises D above the unbounded value (the wall correction
-# of Shapira & Haber 1990 grows like (a/H)^3); the reference printed is Taylor's.
+# 4a along z), which raises D above the unbounded value: measured at N = 10
+# over three gaps (params.HR = 3, 4, 5; session 34), D = D_inf (1 + 1.86 (a/H)^3),
+# the form of Shapira & Haber's (1990) wall correction, i.e. x 1.069 at this gap.
+# The reference printed is Taylor's unbounded value.
 #
 # Units: a = 1, G = 1, mu_m = 1 (dimensionless).  At Re = 0.1 the viscous
 # limit 0.125 h^2 / nu binds the time step of weakly compressible SPH (Re is
@@ -35,16 +37,21 @@
 #
 # Measured (csf, 1 rank; means over G t in [1.5, 2]; Taylor D = 0.109,
 # theta = 38.7 deg):
-#   N = 10 (this file): D = 0.133 (+21 %), theta = 38.9 deg, steady to
-#     +-0.0002 from G t = 1.5 (852 s on a shared core);
+#   N = 10 (this file): D = 0.133 (+21 %), theta = 38.9 deg, a plateau to
+#     +-0.0002 over G t 1.5-2 (852 s on a shared core); it is not steady beyond:
+#     on to G t = 5 D wanders between 0.131 and 0.140 (mean 0.136, +24 %) and
+#     theta falls to 35.6-36.6 deg (session 34);
+#   N = 12 (--set params.N=12, 36,288 particles): D = 0.124 (+14 %), 39.8 deg;
 #   N = 14 (--set params.N=14, 56,448 particles, 3,594 steps): D = 0.124
 #     (+14 %), theta = 40 deg;
+#   unbounded (the wall factor 1.069 divided out): +13.5 % at N = 10,
+#     +6.2 % at N = 12: the 5 % target is missed by about a point;
 #   sigma / h at N = 10 (the earlier default): 0.131, theta 40.7 deg and still
 #     moving; a wider gap and cell (2H = 10a, 8a x 5a) changes D by -4..-7 %
 #     at equal times and does not settle either.
-# The +14..21 % is resolution (D falls with N; extrapolated 0.10-0.12),
-# not confinement: Taylor's D within 5 % needs N ~ 25-40 per diameter
-# (a cluster run).  Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10)
+# Of the +21 % at N = 10, +6.9 % is the walls and ~11 % the capillary force's
+# lattice stiffness (session 15: 0.90 of sigma's at N = 10, 0.97 at 14 and 20);
+# D does not fall further from N = 12 to 14 (docs/validation.md, "Session 34").  Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10)
 # keep elongating (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
 # runs used the Morris viscous form, since session 8 viscosity.form auto takes
