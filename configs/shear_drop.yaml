@@ -45,7 +45,9 @@
 #   N = 14 (--set params.N=14, 56,448 particles, 3,594 steps): D = 0.124
 #     (+14 %), theta = 40 deg;
 #   unbounded (the wall factor 1.069 divided out): +13.5 % at N = 10,
-#     +6.2 % at N = 12: the 5 % target is missed by about a point;
+#     +6.2 % at N = 12; the periodic images lower D by ~1.3 % (a 9a x 6a cell,
+#     --set params.LR=9 --set params.WR=6), so ~+7.6 % with both removed:
+#     the 5 % target is missed by 1-3 points at N = 12;
 #   sigma / h at N = 10 (the earlier default): 0.131, theta 40.7 deg and still
 #     moving; a wider gap and cell (2H = 10a, 8a x 5a) changes D by -4..-7 %
 #     at equal times and does not settle either.
