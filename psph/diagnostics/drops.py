@@ -416,7 +416,10 @@ class DropMonitor(TimedSampler):
                 ref = s["references"][name]
                 val = s[name + "_late_mean"]
                 lo, hi = s.get(name + "_late_min", math.nan), s.get(name + "_late_max", math.nan)
-                rel = (lambda v: 100 * (v - ref) / ref if ref else float("nan"))
+
+                def rel(v, ref=ref):
+                    return 100 * (v - ref) / ref if ref else float("nan")
+
                 self.log.info(f"drop {name}: {val:.4g}{unit} (late mean; {lo:.4g} to {hi:.4g}) against the "
                               f"reference {ref:.4g}{unit}: {rel(val):+.1f} % ({rel(lo):+.1f} to {rel(hi):+.1f} %)")
         if self.plot:
