@@ -35,6 +35,9 @@ _SAME = ("Ca", "Re", "lam", "N", "LR", "WR", "hf")
 
 
 def _load(run: Path, t0: float, t1: float) -> dict:
+    for f in ("config.resolved.yaml", "drops.csv"):
+        if not (run / f).is_file():
+            raise SystemExit(f"{run}: no {f} (not the --out folder of a configs/shear_drop.yaml run?)")
     cfg = yaml.safe_load((run / "config.resolved.yaml").read_text())
     p = cfg["params"]
     t, D, ang = [], [], []

@@ -59,3 +59,8 @@ def test_a_window_beyond_the_run_is_an_error(tmp_path):
     a, _, _ = _run(tmp_path, 3, t_end=1.0)
     with pytest.raises(SystemExit, match="fewer than 3"):
         sdc.main([str(a), "--window", "1.5", "2.5"])
+
+
+def test_a_folder_that_is_not_a_run_is_an_error(tmp_path):
+    with pytest.raises(SystemExit, match="no config.resolved.yaml"):
+        sdc.main([str(tmp_path)])
