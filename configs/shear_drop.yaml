@@ -35,7 +35,7 @@
 # of order p_b; at sigma / h D and theta keep wandering (docs/validation.md).
 # The flow starts as the linear shear profile, the drop as a sphere.
 #
-# Measured (csf, 1 rank; means over G t in [1.5, 2]; Taylor D = 0.109,
+# Measured (csf, 1 rank; session 34's runs on 2 ranks; means over G t in [1.5, 2]; Taylor D = 0.109,
 # theta = 38.7 deg):
 #   N = 10 (this file): D = 0.133 (+21 %), theta = 38.9 deg, a plateau to
 #     +-0.0002 over G t 1.5-2 (852 s on a shared core); it is not steady beyond:
@@ -53,8 +53,9 @@
 #     at equal times and does not settle either.
 # Of the +21 % at N = 10, +6.9 % is the walls and ~11 % the capillary force's
 # lattice stiffness (session 15: 0.90 of sigma's at N = 10, 0.97 at 14 and 20);
-# D does not fall further from N = 12 to 14 (docs/validation.md, "Session 34").  Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10)
-# keep elongating (D 0.59 / 0.63, no breakup): no steady shape at this
+# D does not fall further from N = 12 to 14 (docs/validation.md, "Session 34").
+# Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10) keep elongating
+# (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
 # runs used the Morris viscous form, since session 8 viscosity.form auto takes
 # the full form at lam != 1 (docs/model.md).  With the current defaults

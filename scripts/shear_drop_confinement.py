@@ -42,7 +42,11 @@ def _load(run: Path, t0: float, t1: float) -> dict:
     p = cfg["params"]
     t, D, ang = [], [], []
     with open(run / "drops.csv", newline="") as f:
-        for row in csv.DictReader(f):
+        reader = csv.DictReader(f)
+        missing = {"t", "D", "angle"} - set(reader.fieldnames or ())
+        if missing:
+            raise SystemExit(f"{run}/drops.csv: no column {', '.join(sorted(missing))}")
+        for row in reader:
             t.append(float(row["t"]))
             D.append(float(row["D"]))
             ang.append(float(row["angle"]))
@@ -60,7 +64,8 @@ def _load(run: Path, t0: float, t1: float) -> dict:
         "D_taylor": float(p["D_taylor"]), "theta_taylor": float(p["theta_taylor"]),
         "samples": int(sel.sum()), "t_end": float(t.max()) * G,
         "D": float(D[sel].mean()), "D_std": float(D[sel].std()),
-        "angle": float(ang[sel].mean()), "angle_std": float(ang[sel].std()),
+        # (the angle is NaN while the drop is still round, at t = 0)
+        "angle": float(np.nanmean(ang[sel])), "angle_std": float(np.nanstd(ang[sel])),
         "D_drift": float(np.polyfit(t[sel] * G, D[sel], 1)[0]),  # per shear time
     }
 

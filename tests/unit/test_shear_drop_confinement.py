@@ -64,3 +64,10 @@ def test_a_window_beyond_the_run_is_an_error(tmp_path):
 def test_a_folder_that_is_not_a_run_is_an_error(tmp_path):
     with pytest.raises(SystemExit, match="no config.resolved.yaml"):
         sdc.main([str(tmp_path)])
+
+
+def test_a_drops_csv_without_the_columns_is_an_error(tmp_path):
+    a, _, _ = _run(tmp_path, 3)
+    (a / "drops.csv").write_text("step,t\n0,0.0\n")
+    with pytest.raises(SystemExit, match="no column D, angle"):
+        sdc.main([str(a)])
