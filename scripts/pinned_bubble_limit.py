@@ -15,7 +15,8 @@ maximum V_max and falls again.  A bubble held at the rim with more gas than V_ma
 no static shape and must leave the plate: the quasi-static detachment volume, with
 which a slowly fed bubble (Q -> 0) detaches.  Tate's balance 2 pi R_O S / (D G) is its
 small-orifice limit (R_O / l_c -> 0).  Prints V_max, Tate's volume, their ratio and the
-apex radius and height of the last static bubble.  No scipy: classical RK4 in numpy.
+apex radius and height of the last static bubble; with --volume V [m^3] also the static
+shape of that gas volume (its height, to compare with a run's bubble).  No scipy: classical RK4 in numpy.
 """
 import argparse
 import math
@@ -65,32 +66,37 @@ def pinned_family(b, r, ds=2e-3, s_max=12.0):
     return out
 
 
-def max_pinned_volume(r_o, sigma, drho, g, nb=200, tol=1e-9):
-    """V_max [m^3] of a bubble pinned at radius r_o [m], with the apex radius b [m] and
-    the height [m] of that bubble.
-
-    Along the family the volume rises on the neck branch as b grows, up to the b*
-    where the neck's narrowest point is the orifice's radius; past b* there is no
-    pinned shape, and on the necked branch (b falling again) the volume falls.  So
-    V_max is the volume at b*, the end of the branches (both approach it as
-    sqrt(b* - b)); b* is bracketed by a scan and narrowed by 16-fold grids to tol."""
-    lc = math.sqrt(sigma / (drho * g))
-    r = r_o / lc
+def _b_star(r, nb=200, tol=1e-9):
+    """The largest apex radius (units l_c) with a neck crossing of x = r: where the
+    neck's narrowest point is r; and the step of the bracketing scan."""
     bs = np.linspace(0.3 * r, 6.0, nb)
     has = ~np.isnan(pinned_family(bs, r)[0, 0])
     if not has.any():
         raise ValueError(f"no pinned bubble found for R_O / l_c = {r:.4g}")
     i = np.flatnonzero(has)[-1]
     lo, hi = bs[i], bs[min(i + 1, nb - 1)]
-    while hi - lo > tol:                 # b*: the last b with a neck crossing
+    while hi - lo > tol:
         grid = np.linspace(lo, hi, 17)
         has = ~np.isnan(pinned_family(grid, r)[0, 0])
         j = np.flatnonzero(has)[-1]
         lo, hi = grid[j], grid[min(j + 1, 16)]
-    b_star = lo
-    # the volume's maximum over both branches in [b_lo, b*]; it lies on the necked
-    # branch a little below b* (the branch leaves b* as V* + c sqrt(b* - b))
-    left, right = max(0.3 * r, b_star - 8 * (bs[1] - bs[0])), b_star
+    return lo, bs[1] - bs[0]
+
+
+def max_pinned_volume(r_o, sigma, drho, g, tol=1e-9):
+    """V_max [m^3] of a bubble pinned at radius r_o [m], with the apex radius b [m] and
+    the height [m] of that bubble.
+
+    Along the family the volume rises on the neck branch as b grows, up to the b*
+    where the neck's narrowest point is the orifice's radius; past b* there is no
+    pinned shape.  On the necked branch (b falling again from b*) the volume rises a
+    little further, then falls: V_max lies there, a little below b* (Wente 1980: a
+    narrow opening holds necked drops before instability).  b* is bracketed by a scan
+    and narrowed by 16-fold grids to tol; then the maximum by 32-fold grids."""
+    lc = math.sqrt(sigma / (drho * g))
+    r = r_o / lc
+    b_star, step = _b_star(r, tol=tol)
+    left, right = max(0.3 * r, b_star - 8 * step), b_star
     while True:
         grid = np.linspace(left, right, 33)
         fam = pinned_family(grid, r)
@@ -99,8 +105,32 @@ def max_pinned_volume(r_o, sigma, drho, g, nb=200, tol=1e-9):
         if right - left <= tol:
             break
         left, right = grid[max(k - 1, 0)], grid[min(k + 1, 32)]
-    v, height, lo = fam[branch, 0, k], fam[branch, 1, k], grid[k]
-    return v * lc ** 3, lo * lc, height * lc
+    v, height, b = fam[branch, 0, k], fam[branch, 1, k], grid[k]
+    return v * lc ** 3, b * lc, height * lc
+
+
+def static_shape(r_o, volume, sigma, drho, g, n=400):
+    """The static bubble of ``volume`` [m^3] pinned at r_o [m], the first met as the
+    volume grows along the family (neck branch, then the necked branch): its apex
+    radius [m] and height [m], or None if the volume exceeds V_max."""
+    lc = math.sqrt(sigma / (drho * g))
+    r = r_o / lc
+    v = volume / lc ** 3
+    b_star, _ = _b_star(r)
+    neck = np.linspace(0.3 * r, b_star, n)
+    necked = np.linspace(b_star, 0.3 * r, n)
+    fa, fb = pinned_family(neck, r)[0], pinned_family(necked, r)[1]
+    bs = np.concatenate([neck, necked])
+    vol = np.concatenate([fa[0], fb[0]])
+    hgt = np.concatenate([fa[1], fb[1]])
+    ok = ~np.isnan(vol)
+    bs, vol, hgt = bs[ok], vol[ok], hgt[ok]
+    k = np.flatnonzero((vol[:-1] <= v) & (vol[1:] > v))
+    if not len(k):
+        return None
+    k = k[0]
+    f = (v - vol[k]) / (vol[k + 1] - vol[k])
+    return (bs[k] + f * (bs[k + 1] - bs[k])) * lc, (hgt[k] + f * (hgt[k + 1] - hgt[k])) * lc
 
 
 def main(argv=None):
@@ -109,9 +139,11 @@ def main(argv=None):
     ap.add_argument("--sigma", type=float, default=0.072)
     ap.add_argument("--drho", type=float, default=999.0)
     ap.add_argument("--g", type=float, default=9.81)
+    ap.add_argument("--volume", type=float, action="append", default=[],
+                    help="also the static shape of this gas volume [m^3] above the plate (repeatable)")
     a = ap.parse_args(argv)
-    if a.r_o <= 0 or a.sigma <= 0 or a.drho <= 0 or a.g <= 0:
-        ap.error("the orifice radius, sigma, drho and g must be positive")
+    if a.r_o <= 0 or a.sigma <= 0 or a.drho <= 0 or a.g <= 0 or any(v <= 0 for v in a.volume):
+        ap.error("the orifice radius, sigma, drho, g and the volumes must be positive")
     v, b, height = max_pinned_volume(a.r_o, a.sigma, a.drho, a.g)
     tate = 2 * math.pi * a.r_o * a.sigma / (a.drho * a.g)
     lc = math.sqrt(a.sigma / (a.drho * a.g))
@@ -120,6 +152,13 @@ def main(argv=None):
     print(f"V_max  = {v * 1e9:.2f} mm^3 (d_eq {(6 * v / math.pi) ** (1 / 3) * 1e3:.3f} mm), "
           f"apex radius {b * 1e3:.3f} mm, height {height * 1e3:.3f} mm")
     print(f"Tate   = {tate * 1e9:.2f} mm^3;  V_max / Tate = {v / tate:.4f}")
+    for vol in a.volume:
+        shape = static_shape(a.r_o, vol, a.sigma, a.drho, a.g)
+        if shape is None:
+            print(f"V = {vol * 1e9:.2f} mm^3: no static shape (above V_max): the bubble must leave")
+        else:
+            print(f"V = {vol * 1e9:.2f} mm^3: static, apex radius {shape[0] * 1e3:.3f} mm, "
+                  f"height {shape[1] * 1e3:.3f} mm")
 
 
 if __name__ == "__main__":

@@ -47,3 +47,18 @@ def test_bad_input_is_refused(capsys, argv):
         pbl.main(argv)
     assert e.value.code == 2
     assert "must be positive" in capsys.readouterr().err
+
+
+def test_static_shape_finds_the_sphere_of_a_given_volume_and_none_above_v_max():
+    """At r << l_c the static bubble of a volume is the sphere cut by the plate at the
+    rim: static_shape must return that sphere's radius and height; past V_max, None."""
+    sigma, drho, g = 0.072, 999.0, 9.81
+    lc = math.sqrt(sigma / (drho * g))
+    r_o, b = 0.01 * lc, 0.02 * lc
+    cap = b - math.sqrt(b * b - r_o * r_o)
+    vol = 4 / 3 * math.pi * b ** 3 - math.pi * cap ** 2 * (3 * b - cap) / 3
+    apex, height = pbl.static_shape(r_o, vol, sigma, drho, g)
+    assert apex == pytest.approx(b, rel=3e-3)
+    assert height == pytest.approx(2 * b - cap, rel=3e-3)
+    v_max = pbl.max_pinned_volume(r_o, sigma, drho, g)[0]
+    assert pbl.static_shape(r_o, 1.01 * v_max, sigma, drho, g) is None
