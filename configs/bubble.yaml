@@ -158,6 +158,13 @@
 # References (VALIDATION.md): Davidson & Schueler V = 1.378 Q^1.2 g^-0.6 =
 # 40.8 mm^3 (d_eq 4.27 mm, V/Q = 24.5 ms); Tate V = pi d_o sigma / (rho g) =
 # 46.2 mm^3 (d_o = 2 mm, V/Q = 27.7 ms).
+# The static limit (scripts/pinned_bubble_limit.py, Young-Laplace): the 2 mm
+# rim holds at most 35.0 mm^3 (0.76 x Tate), a 2.15 mm foot 79.1 mm^3.
+# Session 35 (scripts/pinned_bubble3d*.yaml, docs/validation.md): a bubble of
+# 1.43 x that limit set on the rim pinches off in ~20 ms (wall_stress mirror)
+# with or without the inflow; with it the next gas re-joins the slowly rising bubble, which leaves
+# at 104 mm^3: the spread foot, the ~20 ms neck and the re-joining make the
+# excess over the correlations.
 name: bubble
 dim: 3
 params:

@@ -19,6 +19,12 @@
 #       --out runs/pinned/v50
 #   (--set interface.wall_stress=mirror: the foot held at the rim, sessions 32-33)
 # bubbles.csv has the attached volume, its foot radius and the detachments.
+#
+# Session 35 (2 ranks, docs/validation.md "Session 35"): V0 = 50 mm^3 with mirror
+# pinches off at 20.5 ms (51.1 mm^3); with the default wall stress its foot
+# spreads to 1.86 mm and it leaves at 39.0 ms; CSF spreads to 2.3 mm, lifts, no
+# detachment by 30 ms; V0 = 25 mm^3 with mirror (below V_max) is not held
+# still: 6.35 mm tall at 50 ms against a static 3.95 mm.  ~13-15 min per 30 ms.
 name: pinned3d
 dim: 3
 params:

@@ -17,16 +17,9 @@ params:
   H: 0.012            # water depth above the plate [m]
   Q: 1.667e-6         # air flow rate [m^3/s] (100 cm^3/min)
   D: 0.002            # orifice diameter [m]: the bore, the inflow buffer and the monitor's orifice use D/2
-  top: 0.018          # top of the domain [m]; the gas outlet zone is its last 2 mm.  Past the first
-                      # detachment the pool (81 mm^2) rises by the volume of the gas in it, into the
-                      # outlet zone from ~60 ms and out of the top from ~90 ms (session 26: 16 % of the
-                      # water gone by 125 ms); for longer runs --set params.top=0.018 (session 27: no
-                      # water lost to 150 ms)
-  W: 0.009            # periodic cell width in x and y [m] (2 bubble diameters).  It confines the
-                      # detached bubble: released at rest it rises 27 % less by 20 ms than in an
-                      # 18 mm cell; 13.5 mm comes within 4.4 % (session 29, scripts/rising_bubble3d.yaml).
-                      # A wider cell: --set params.W=0.0135 --set params.xo=0.0065 (the "Run it" line
-                      # in the header: 19.4 Hz there against 14.2 Hz here, the same detached volume)
+  top: 0.018          # top of the domain [m]; the gas outlet zone is its last 2 mm (the scene's 15 mm
+                      # top lets the risen pool into the outlet zone in longer runs; session 27)
+  W: 0.009            # periodic cell width in x and y [m], as the scene's (configs/bubble.yaml on its confinement)
   xo: "W/2"
   R: 0.002291         # the starting bubble: V0 = 50 mm^3 above the plate (scripts/pinned_bubble3d.yaml's table)
   zc: "sqrt(R*R - D*D/4)"           # the orifice's axis (x = y = xo): keep it between lattice rows, a whole multiple
