@@ -1,6 +1,6 @@
 """The largest static bubble a circular orifice can hold: Young-Laplace, axisymmetric.
 
-    python scripts/pinned_bubble_limit.py [R_O] [--sigma S] [--drho D] [--g G]
+    python scripts/pinned_bubble_limit.py [R_O] [--sigma S] [--drho D] [--g G] [--volume V ...]
 
 A gas bubble pinned at the rim of an orifice of radius R_O [m] in a horizontal plate,
 under a liquid heavier by D [kg/m^3], is an inverted pendant drop: its profile from the
@@ -144,7 +144,10 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.r_o <= 0 or a.sigma <= 0 or a.drho <= 0 or a.g <= 0 or any(v <= 0 for v in a.volume):
         ap.error("the orifice radius, sigma, drho, g and the volumes must be positive")
-    v, b, height = max_pinned_volume(a.r_o, a.sigma, a.drho, a.g)
+    try:
+        v, b, height = max_pinned_volume(a.r_o, a.sigma, a.drho, a.g)
+    except ValueError as e:        # an orifice far wider than the capillary length
+        ap.error(str(e))
     tate = 2 * math.pi * a.r_o * a.sigma / (a.drho * a.g)
     lc = math.sqrt(a.sigma / (a.drho * a.g))
     print(f"orifice radius {a.r_o * 1e3:.4g} mm, capillary length {lc * 1e3:.4g} mm "
