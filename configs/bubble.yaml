@@ -162,9 +162,9 @@
 # rim holds at most 35.0 mm^3 (0.76 x Tate), a 2.15 mm foot 79.1 mm^3.
 # Session 35 (scripts/pinned_bubble3d*.yaml, docs/validation.md): a bubble of
 # 1.43 x that limit set on the rim pinches off in ~20 ms (wall_stress mirror)
-# with or without the inflow; with it the next gas re-joins the slowly rising bubble, which leaves
-# at 104 mm^3: the spread foot, the ~20 ms neck and the re-joining make the
-# excess over the correlations.
+# with or without the inflow; with it the next gas re-joins the slowly rising
+# bubble, which leaves at 104 mm^3: the spread foot, the ~20 ms neck and the
+# re-joining make the excess over the correlations.
 name: bubble
 dim: 3
 params:
