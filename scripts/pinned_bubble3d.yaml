@@ -32,6 +32,8 @@
 # further), where it should stay at the rim; at dx 0.375 mm (and 100:1,
 # --set phases.air.rho0=10.0, 3 x the step) the 25 mm^3 bubble stays within
 # 0.2 mm of its static height to 35 ms: the creep is mostly the resolution's.
+# Session 37: with g = 0 at dx 0.375 mm (100:1) the bubble spreads from the rim
+# to a ~1.9 mm foot as at 0.5 mm; the 2D bench scripts/pinned_bubble2d.yaml.
 name: pinned3d
 dim: 3
 params:

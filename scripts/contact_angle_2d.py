@@ -1,0 +1,75 @@
+"""Contact angle of a 2D gas cap on the plate y = 0 from a run's snapshots (the diffuse
+colour C: gas -1, water +1): scripts/pinned_bubble2d.yaml, scripts/sessile_bubble2d.yaml.
+
+    scripts/in-env python scripts/contact_angle_2d.py RUN_DIR [RUN_DIR ...] [--xo 0.0045] [--ymin 0.001]
+
+Per snapshot:
+- foot: the C = 0 crossing along the first fluid row (y = dx/2) on each side of x = xo,
+  interpolated linearly; for a cap on the slot's rim the rim is at 1 mm;
+- angle_cap: the circular cap's angle through the water from the foot b and the height H
+  (C = 0 on the axis x = xo): 180 - 2 atan(H / b) (biased by the first row's height dx/2);
+- angle_fit: a circle fitted (algebraic least squares) to the interface band |C| < 0.5 at
+  ymin < y < 7.5 mm, away from the wall's own profile; through the water arccos(yc / R).
+Session 37, docs/validation.md.
+"""
+import argparse
+import glob
+import math
+
+import h5py
+import numpy as np
+import yaml
+
+
+def crossing(s, c, last=False):
+    o = np.argsort(s)
+    s, c = s[o], c[o]
+    i = np.flatnonzero((c[:-1] < 0) & (c[1:] >= 0)) if not last else np.flatnonzero((c[:-1] < 0) & (c[1:] >= 0))
+    if not len(i):
+        return float("nan")
+    k = i[-1] if last else i[0]
+    return s[k] - c[k] * (s[k + 1] - s[k]) / (c[k + 1] - c[k])
+
+
+def circle_angle(x, C, ymin):
+    sel = (np.abs(C) < 0.5) & (x[:, 1] > ymin) & (x[:, 1] < 0.0075)
+    X, Y = x[sel, 0], x[sel, 1]
+    if len(X) < 6:
+        return float("nan"), float("nan")
+    D, E, F = np.linalg.lstsq(np.stack([X, Y, np.ones_like(X)], axis=1), -(X ** 2 + Y ** 2), rcond=None)[0]
+    xc, yc = -D / 2, -E / 2
+    R = math.sqrt(xc ** 2 + yc ** 2 - F)
+    return math.degrees(math.acos(max(-1.0, min(1.0, yc / R)))), R
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--xo", type=float, default=0.0045, help="the cap's axis [m]")
+    ap.add_argument("--ymin", type=float, default=0.001, help="lowest interface point of the circle fit [m]")
+    a = ap.parse_args()
+    for d in a.runs:
+        dx = float(yaml.safe_load(open(d + "/config.resolved.yaml"))["resolution"]["dx"])
+        print(f"{d} (dx {dx:g} m)")
+        for f in sorted(glob.glob(d + "/snap_*.h5")):
+            with h5py.File(f, "r") as hf:
+                t = float(hf.attrs["time"])
+                x, C, kind = hf["x"][:], hf["C"][:], hf["kind"][:]
+            fl = kind == 0
+            x, C = x[fl], C[fl]
+            row = np.abs(x[:, 1] - dx / 2) < 0.25 * dx
+            feet = []
+            for side in (1.0, -1.0):
+                s = side * (x[row, 0] - a.xo)
+                feet.append(crossing(s[s > 0], C[row][s > 0]))
+            col = (np.abs(x[:, 0] - a.xo) < 0.75 * dx) & (x[:, 1] > 0)
+            H = crossing(x[col, 1], C[col], last=True)
+            b = 0.5 * (feet[0] + feet[1])
+            cap = 180.0 - math.degrees(2 * math.atan2(H, b))
+            fit, R = circle_angle(x, C, a.ymin)
+            print(f"  t {t * 1e3:6.1f} ms  foot {feet[0] * 1e3:.3f} / {feet[1] * 1e3:.3f} mm  height {H * 1e3:.3f} mm  "
+                  f"angle_cap {cap:5.1f}  angle_fit {fit:5.1f} (R {R * 1e3:.2f} mm)")
+
+
+if __name__ == "__main__":
+    main()
