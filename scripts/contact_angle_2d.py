@@ -22,9 +22,10 @@ import yaml
 
 
 def crossing(s, c, last=False):
+    """s where c crosses 0 upwards (gas to water, linear interpolation), the first or the last."""
     o = np.argsort(s)
     s, c = s[o], c[o]
-    i = np.flatnonzero((c[:-1] < 0) & (c[1:] >= 0)) if not last else np.flatnonzero((c[:-1] < 0) & (c[1:] >= 0))
+    i = np.flatnonzero((c[:-1] < 0) & (c[1:] >= 0))
     if not len(i):
         return float("nan")
     k = i[-1] if last else i[0]
