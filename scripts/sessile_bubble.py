@@ -26,6 +26,9 @@ from psph.config import validate  # noqa: E402
 from psph.parallel.comm import Comm  # noqa: E402
 from psph.simulation import Simulation  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from contact_angle_2d import crossing  # noqa: E402  (the C = 0 crossing, shared with the 2D bench)
+
 theta = float(sys.argv[1])
 t_end = float(sys.argv[2]) if len(sys.argv) > 2 else 2.0
 form = sys.argv[3] if len(sys.argv) > 3 else "stress"
@@ -44,17 +47,6 @@ raw = {
     "time": {"end": t_end},
 }
 sim = Simulation(validate(raw), Comm(MPI.COMM_WORLD))
-
-
-def crossing(s, c, last=False):
-    """s where c crosses 0 upwards (linear interpolation), first or last crossing."""
-    o = np.argsort(s)
-    s, c = s[o], c[o]
-    i = np.flatnonzero((c[:-1] < 0) & (c[1:] >= 0))
-    if not len(i):
-        return float("nan")
-    k = i[-1] if last else i[0]
-    return s[k] - c[k] * (s[k + 1] - s[k]) / (c[k + 1] - c[k])
 
 
 def measure():
