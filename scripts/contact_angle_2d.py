@@ -15,6 +15,8 @@ Session 37, docs/validation.md.
 import argparse
 import glob
 import math
+import os
+import sys
 
 import h5py
 import numpy as np
@@ -50,9 +52,17 @@ def main():
     ap.add_argument("--ymin", type=float, default=0.001, help="lowest interface point of the circle fit [m]")
     a = ap.parse_args()
     for d in a.runs:
-        dx = float(yaml.safe_load(open(d + "/config.resolved.yaml"))["resolution"]["dx"])
+        cfg_path = os.path.join(d, "config.resolved.yaml")
+        snaps = sorted(glob.glob(os.path.join(d, "snap_*.h5")))
+        if not os.path.isfile(cfg_path) or not snaps:
+            sys.exit(f"contact_angle_2d.py: error: {d} is not a run folder with snapshots "
+                     f"(config.resolved.yaml and snap_*.h5)")
+        cfg = yaml.safe_load(open(cfg_path))
+        if cfg.get("dim", 2) != 2 or "C" not in cfg.get("output", {}).get("fields", ["C"]):
+            sys.exit(f"contact_angle_2d.py: error: {d} is not a 2D run with the colour C in its snapshots")
+        dx = float(cfg["resolution"]["dx"])
         print(f"{d} (dx {dx:g} m)")
-        for f in sorted(glob.glob(d + "/snap_*.h5")):
+        for f in snaps:
             with h5py.File(f, "r") as hf:
                 t = float(hf.attrs["time"])
                 x, C, kind = hf["x"][:], hf["C"][:], hf["kind"][:]

@@ -89,7 +89,12 @@ class Bench:
 
 
 def main():
-    eps_dx = float(sys.argv[1]) if len(sys.argv) > 1 else 0.7
+    try:
+        eps_dx = float(sys.argv[1]) if len(sys.argv) > 1 else 0.7
+    except ValueError:
+        sys.exit(f"contact_line_force.py: error: EPS_IN_DX must be a number, not {sys.argv[1]!r}")
+    if not 0.3 <= eps_dx <= 3.0:
+        sys.exit(f"contact_line_force.py: error: EPS_IN_DX {eps_dx:g} is outside 0.3-3 (the interface width in spacings)")
     b = Bench(eps_dx)
     angles = list(range(30, 151, 15))
     print(f"eps = {eps_dx:g} dx, h = 1.3 dx, Wendland C2; discrete flat tension {b.ratio:.4f} sigma (calibrated out)")

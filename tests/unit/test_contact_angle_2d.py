@@ -53,3 +53,14 @@ def test_a_circular_cap_reads_its_angle_foot_and_height(tmp_path, monkeypatch, c
     assert abs(fit - theta) < 2.0 and abs(Rfit - R * 1e3) < 0.05
     # the cap estimate from the first row's foot and the height: within a few degrees
     assert abs(cap - theta) < 3.0
+
+
+def test_a_folder_that_is_not_a_2d_run_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, "argv", ["contact_angle_2d.py", str(tmp_path)])
+    with pytest.raises(SystemExit, match="not a run folder"):
+        ca.main()
+    _snapshot(tmp_path / "run3d", 60.0)
+    (tmp_path / "run3d" / "config.resolved.yaml").write_text(yaml.safe_dump({"dim": 3, "resolution": {"dx": 1e-4}}))
+    monkeypatch.setattr(sys, "argv", ["contact_angle_2d.py", str(tmp_path / "run3d")])
+    with pytest.raises(SystemExit, match="not a 2D run"):
+        ca.main()
