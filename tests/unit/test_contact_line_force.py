@@ -27,8 +27,10 @@ def test_a_neutral_wall_holds_the_line_at_90_degrees_by_symmetry(bench, mode):
     assert abs(bench.line_force(90.0, 90.0, mode)) < 1e-9
     f60, f120 = bench.line_force(60.0, 90.0, mode), bench.line_force(120.0, 90.0, mode)
     assert f120 > 0.05 and abs(f60 + f120) < 1e-9 * abs(f120)
-    # weaker than Young's sharp sigma (cos 90 - cos 120) = 0.5: the diffuse line's known shortfall
-    assert f120 < 0.5
+    # not stronger than Young's sharp sigma (cos 90 - cos 120) = 0.5 (5 % for the lattice): a line
+    # force above the sharp limit would be wrong; below it is the diffuse line's known shortfall
+    # (0.22-0.35 here, docs/validation.md Session 37), which a better closure may close
+    assert f120 <= 0.5 * 1.05
 
 
 def test_the_mirror_closure_puts_the_static_line_near_the_set_angle(bench):
