@@ -140,10 +140,12 @@ class Runner:
         self.wall0 = time.perf_counter()
         self.stop = StopFlag()
         from .open_boundaries import ZONE_FIELDS
-        from .scene import CORE_EXTRA, INTERFACE_FIELDS
+        from .scene import OPTIONAL_FIELDS, CORE_EXTRA
         from .state import CORE_FIELDS
 
-        known = {f.name for f in CORE_FIELDS + CORE_EXTRA + INTERFACE_FIELDS + ZONE_FIELDS}
+        # every field some scene can have (a diffuse scene's chemical potential phi included);
+        # whether this scene has it is checked in setup(), once its particles exist
+        known = {f.name for f in CORE_FIELDS + CORE_EXTRA + OPTIONAL_FIELDS + ZONE_FIELDS}
         unknown = [f for f in cfg["output"]["fields"] if f not in known]
         if unknown:
             raise ConfigError("output.fields", f"unknown field(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")

@@ -77,6 +77,12 @@ VISCOUS_FULL_FIELDS = (
 )
 
 
+# Every optional field above: the names output.fields may take (a scene has the ones its
+# model needs, model_fields).
+OPTIONAL_FIELDS = (INTERFACE_FIELDS + SMOOTHED_NORMAL_FIELDS + SMOOTHED_COLOUR_FIELDS + DIFFUSE_FIELDS
+                   + TRANSPORT_FIELDS + VISCOUS_FULL_FIELDS)
+
+
 def model_fields(model: Model) -> tuple:
     """Fields the scene's optional terms need beyond the core ones."""
     extra = TRANSPORT_FIELDS if model.p_transport > 0.0 else ()

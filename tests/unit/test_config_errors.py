@@ -176,3 +176,12 @@ def test_existing_run_is_not_overwritten(tmp_path, capsys):
     assert (out / "snap_00000.h5").read_bytes() == first, "earlier output must be kept"
     assert main([str(cfg), "--out", str(out), "--max-steps", "3", "--overwrite"]) == 0
     assert not (out / "checkpoints" / "ckpt_000000002.h5").exists()
+
+
+def test_a_field_of_another_model_is_refused_by_name(tmp_path, capsys):
+    """phi (the diffuse interface's chemical potential) is a known field, but this
+    single-phase scene has none: the message names the field and the scene's fields."""
+    cfg = _write(tmp_path, GOOD + "output:\n  fields: [x, phi]\n")
+    assert main([str(cfg), "--out", str(tmp_path / "o"), "--max-steps", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "'output.fields'" in err and "phi" in err and "this scene has" in err
