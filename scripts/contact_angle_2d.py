@@ -9,7 +9,14 @@ Per snapshot:
 - angle_cap: the circular cap's angle through the water from the foot b and the height H
   (C = 0 on the axis x = xo): 180 - 2 atan(H / b) (biased by the first row's height dx/2);
 - angle_fit: a circle fitted (algebraic least squares) to the interface band |C| < 0.5 at
-  ymin < y < 7.5 mm, away from the wall's own profile; through the water arccos(yc / R).
+  ymin < y < 7.5 mm, away from the wall's own profile; through the water arccos(yc / R);
+- angle_height: the angle of the circular cap with the measured height H and the gas's
+  area A above the plate (dx^2 per fluid particle with C < 0 at y > 0, the contour H is
+  read on; not the sum of (1 - C)/2, which the equilibrium start's bulk shift of C biases
+  by a few mm^2): H = R (1 + cos t),
+  A = R^2 (pi - t + sin t cos t), so H^2 / A fixes t.  Neither the foot nor the wall's
+  own profile enters, so a wide interface does not bias it (angle_cap reads the foot on the
+  first row, where a wide profile spreads).
 Session 37, docs/validation.md.
 """
 import argparse
@@ -32,6 +39,22 @@ def crossing(s, c, last=False):
         return float("nan")
     k = i[-1] if last else i[0]
     return s[k] - c[k] * (s[k + 1] - s[k]) / (c[k + 1] - c[k])
+
+
+def height_angle(H, A):
+    """Angle through the water (degrees) of the circular gas cap of height H and area A on a
+    plane (bisection: H^2 / A falls monotonically from 4 / pi at 0 to 0 at 180 degrees)."""
+    if not (H > 0 and A > 0):
+        return float("nan")
+    target = H * H / A
+    g = lambda t: (1 + math.cos(t)) ** 2 / (math.pi - t + math.sin(t) * math.cos(t))
+    if target >= g(1e-9):
+        return 0.0
+    lo, hi = 1e-9, math.pi - 1e-9
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if g(mid) > target else (lo, mid)
+    return math.degrees(0.5 * (lo + hi))
 
 
 def circle_angle(x, C, ymin):
@@ -78,8 +101,10 @@ def main():
             b = 0.5 * (feet[0] + feet[1])
             cap = 180.0 - math.degrees(2 * math.atan2(H, b))
             fit, R = circle_angle(x, C, a.ymin)
+            area = float(np.count_nonzero((C < 0) & (x[:, 1] > 0))) * dx * dx
             print(f"  t {t * 1e3:6.1f} ms  foot {feet[0] * 1e3:.3f} / {feet[1] * 1e3:.3f} mm  height {H * 1e3:.3f} mm  "
-                  f"angle_cap {cap:5.1f}  angle_fit {fit:5.1f} (R {R * 1e3:.2f} mm)")
+                  f"angle_cap {cap:5.1f}  angle_fit {fit:5.1f} (R {R * 1e3:.2f} mm)  "
+                  f"angle_height {height_angle(H, area):5.1f} (area {area * 1e6:.2f} mm^2)")
 
 
 if __name__ == "__main__":
