@@ -53,6 +53,22 @@ def test_a_circular_cap_reads_its_angle_foot_and_height(tmp_path, monkeypatch, c
     assert abs(fit - theta) < 2.0 and abs(Rfit - R * 1e3) < 0.05
     # the cap estimate from the first row's foot and the height: within a few degrees
     assert abs(cap - theta) < 3.0
+    # the height-and-area angle (C < 0 counted on the lattice): within a degree
+    m2 = re.search(r"angle_height\s+([\d.]+) \(area ([\d.]+) mm\^2\)", out)
+    assert m2, out
+    t = math.radians(theta)
+    area = R ** 2 * (math.pi - t + math.sin(t) * math.cos(t)) * 1e6
+    assert abs(float(m2.group(2)) - area) < 0.01 * area
+    assert abs(float(m2.group(1)) - theta) < 1.0
+
+
+@pytest.mark.parametrize("theta", [5.0, 30.0, 90.0, 150.0, 175.0])
+def test_height_angle_inverts_the_cap_geometry(theta):
+    t = math.radians(theta)
+    R = 1.7e-3
+    H, A = R * (1 + math.cos(t)), R ** 2 * (math.pi - t + math.sin(t) * math.cos(t))
+    assert ca.height_angle(H, A) == pytest.approx(theta, abs=1e-6)
+    assert math.isnan(ca.height_angle(0.0, A)) and math.isnan(ca.height_angle(H, float("nan")))
 
 
 def test_a_folder_that_is_not_a_2d_run_is_refused(tmp_path, monkeypatch):
