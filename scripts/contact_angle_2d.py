@@ -68,6 +68,42 @@ def circle_angle(x, C, ymin):
     return math.degrees(math.acos(max(-1.0, min(1.0, yc / R)))), R
 
 
+def measure(d, xo=0.0045, ymin=0.001):
+    """Per snapshot of the run folder d: a dict of t, foot_right, foot_left, height, angle_cap,
+    angle_fit, fit_radius, area, angle_height (SI units, angles in degrees).  SystemExit with a
+    message for a folder that is not a 2D run with C in its snapshots."""
+    cfg_path = os.path.join(d, "config.resolved.yaml")
+    snaps = sorted(glob.glob(os.path.join(d, "snap_*.h5")))
+    if not os.path.isfile(cfg_path) or not snaps:
+        sys.exit(f"contact_angle_2d.py: error: {d} is not a run folder with snapshots "
+                 f"(config.resolved.yaml and snap_*.h5)")
+    cfg = yaml.safe_load(open(cfg_path))
+    if cfg.get("dim", 2) != 2 or "C" not in cfg.get("output", {}).get("fields", ["C"]):
+        sys.exit(f"contact_angle_2d.py: error: {d} is not a 2D run with the colour C in its snapshots")
+    dx = float(cfg["resolution"]["dx"])
+    out = []
+    for f in snaps:
+        with h5py.File(f, "r") as hf:
+            t = float(hf.attrs["time"])
+            x, C, kind = hf["x"][:], hf["C"][:], hf["kind"][:]
+        fl = kind == 0
+        x, C = x[fl], C[fl]
+        row = np.abs(x[:, 1] - dx / 2) < 0.25 * dx
+        feet = []
+        for side in (1.0, -1.0):
+            s = side * (x[row, 0] - xo)
+            feet.append(crossing(s[s > 0], C[row][s > 0]))
+        col = (np.abs(x[:, 0] - xo) < 0.75 * dx) & (x[:, 1] > 0)
+        H = crossing(x[col, 1], C[col], last=True)
+        b = 0.5 * (feet[0] + feet[1])
+        cap = 180.0 - math.degrees(2 * math.atan2(H, b))
+        fit, R = circle_angle(x, C, ymin)
+        area = float(np.count_nonzero((C < 0) & (x[:, 1] > 0))) * dx * dx
+        out.append(dict(t=t, foot_right=feet[0], foot_left=feet[1], height=H, angle_cap=cap, angle_fit=fit,
+                        fit_radius=R, area=area, angle_height=height_angle(H, area), dx=dx))
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+")
@@ -75,36 +111,13 @@ def main():
     ap.add_argument("--ymin", type=float, default=0.001, help="lowest interface point of the circle fit [m]")
     a = ap.parse_args()
     for d in a.runs:
-        cfg_path = os.path.join(d, "config.resolved.yaml")
-        snaps = sorted(glob.glob(os.path.join(d, "snap_*.h5")))
-        if not os.path.isfile(cfg_path) or not snaps:
-            sys.exit(f"contact_angle_2d.py: error: {d} is not a run folder with snapshots "
-                     f"(config.resolved.yaml and snap_*.h5)")
-        cfg = yaml.safe_load(open(cfg_path))
-        if cfg.get("dim", 2) != 2 or "C" not in cfg.get("output", {}).get("fields", ["C"]):
-            sys.exit(f"contact_angle_2d.py: error: {d} is not a 2D run with the colour C in its snapshots")
-        dx = float(cfg["resolution"]["dx"])
-        print(f"{d} (dx {dx:g} m)")
-        for f in snaps:
-            with h5py.File(f, "r") as hf:
-                t = float(hf.attrs["time"])
-                x, C, kind = hf["x"][:], hf["C"][:], hf["kind"][:]
-            fl = kind == 0
-            x, C = x[fl], C[fl]
-            row = np.abs(x[:, 1] - dx / 2) < 0.25 * dx
-            feet = []
-            for side in (1.0, -1.0):
-                s = side * (x[row, 0] - a.xo)
-                feet.append(crossing(s[s > 0], C[row][s > 0]))
-            col = (np.abs(x[:, 0] - a.xo) < 0.75 * dx) & (x[:, 1] > 0)
-            H = crossing(x[col, 1], C[col], last=True)
-            b = 0.5 * (feet[0] + feet[1])
-            cap = 180.0 - math.degrees(2 * math.atan2(H, b))
-            fit, R = circle_angle(x, C, a.ymin)
-            area = float(np.count_nonzero((C < 0) & (x[:, 1] > 0))) * dx * dx
-            print(f"  t {t * 1e3:6.1f} ms  foot {feet[0] * 1e3:.3f} / {feet[1] * 1e3:.3f} mm  height {H * 1e3:.3f} mm  "
-                  f"angle_cap {cap:5.1f}  angle_fit {fit:5.1f} (R {R * 1e3:.2f} mm)  "
-                  f"angle_height {height_angle(H, area):5.1f} (area {area * 1e6:.2f} mm^2)")
+        rows = measure(d, a.xo, a.ymin)
+        print(f"{d} (dx {rows[0]['dx']:g} m)")
+        for r in rows:
+            print(f"  t {r['t'] * 1e3:6.1f} ms  foot {r['foot_right'] * 1e3:.3f} / {r['foot_left'] * 1e3:.3f} mm  "
+                  f"height {r['height'] * 1e3:.3f} mm  "
+                  f"angle_cap {r['angle_cap']:5.1f}  angle_fit {r['angle_fit']:5.1f} (R {r['fit_radius'] * 1e3:.2f} mm)  "
+                  f"angle_height {r['angle_height']:5.1f} (area {r['area'] * 1e6:.2f} mm^2)")
 
 
 if __name__ == "__main__":
