@@ -160,8 +160,7 @@ def build_model(cfg: dict) -> Model:
                    normal_smoothing=bool(itf_cfg.get("normal_smoothing", False)),
                    colour_smoothing=int(itf_cfg.get("colour_smoothing", 0)) if itf_cfg["model"] == "csf" else 0)
     if itf_cfg.get("model", "none") == "diffuse":
-        itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c, float(rho0.mean()),
-                                       float(mu.max())))
+        itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c, float(rho0.mean())))
     sh = cfg.get("shifting") or {}
     shift = {}
     if sh.get("enabled", False):
@@ -248,7 +247,7 @@ def _full_viscous_form(form: str, mu, rho0) -> bool:
 
 
 def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, support: float,
-                        t: dict, c: np.ndarray, rho_mean: float, mu_max: float = 0.0) -> dict:
+                        t: dict, c: np.ndarray, rho_mean: float) -> dict:
     """Cahn-Hilliard coefficients from sigma, the width and the mobility (DESIGN.md §3)."""
     from .physics import diffuse
 
@@ -283,14 +282,6 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
         if itf["mobility_rule"] == "capillary":
             t_cap = math.sqrt(rho_mean * eps ** 3 / float(itf["sigma"]))
             M = max(eps * eps / (beta * t_cap), M_acoustic)
-        elif itf["mobility_rule"] == "contact_line":
-            # Yue, Zhou & Feng (2010): a Cahn-Hilliard contact line reaches its
-            # sharp-interface limit when eps <= 4 l_d, l_d = sqrt(M mu) the diffusion
-            # length that stands in for slip; so M >= eps^2 / (16 mu), mu the larger of the
-            # phases' viscosities (the smaller M).  Below it the diffusion cannot relax the
-            # line against the flow and a 2D gas cap set at 30 deg settled ~10 deg steeper
-            # (docs/validation.md, "Session 38").  M_acoustic where larger.
-            M = max(eps * eps / (16.0 * mu_max), M_acoustic) if mu_max > 0.0 else M_acoustic
     # The discrete tension of the profile (diffuse.planar_tension_ratio): the Korteweg
     # stress is scaled so that a flat interface on the lattice carries sigma itself.  The
     # potential form is left as the paper has it (its jump comes from phi, whose

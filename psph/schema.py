@@ -256,15 +256,12 @@ SCHEMA = Section(
                 "mobility": Key("float", default=None, nullable=True, unit="m^4/(N s)", gt=0,
                                 doc="diffuse: Cahn-Hilliard mobility M (dC/dt = M lap phi); null: chosen by "
                                     "mobility_rule (logged; docs/model.md)"),
-                "mobility_rule": Key("choice", default="acoustic", choices=("acoustic", "capillary", "contact_line"),
+                "mobility_rule": Key("choice", default="acoustic", choices=("acoustic", "capillary"),
                                      doc="diffuse, mobility null: acoustic: the largest M whose explicit "
                                          "Cahn-Hilliard limit does not bind below the acoustic one; capillary: the "
                                          "profile's relaxation time eps^2/(M beta) set to the capillary time "
                                          "sqrt(rho eps^3/sigma), or the acoustic M if larger (better drop "
-                                         "oscillations, worse coarse square/viscous drops: docs/validation.md); "
-                                         "contact_line: M = eps^2 / (16 mu_max), the sharp-interface limit of a "
-                                         "moving contact line (Yue, Zhou & Feng 2010), or the acoustic M if larger "
-                                         "(scenes with wetting walls: docs/model.md)"),
+                                         "oscillations, worse coarse square/viscous drops: docs/validation.md)"),
                 "laplacian": Key("choice", default="brookshaw", choices=("brookshaw", "second_derivative"),
                                  doc="diffuse: SPH Laplacian of C and phi. brookshaw: first-derivative form "
                                      "(Brookshaw 1985 / Morris 1997); second_derivative: kernel Laplacian W'' + "

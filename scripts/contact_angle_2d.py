@@ -16,8 +16,13 @@ Per snapshot:
   by a few mm^2): H = R (1 + cos t),
   A = R^2 (pi - t + sin t cos t), so H^2 / A fixes t.  Neither the foot nor the wall's
   own profile enters, so a wide interface does not bias it (angle_cap reads the foot on the
-  first row, where a wide profile spreads).
-Session 37, docs/validation.md.
+  first row, where a wide profile spreads);
+- mismatch: fluid particles whose phase label disagrees with the sign of C (gas-labelled with
+  C > 0, or the liquid's with C < 0).  The labels carry the particles' masses and rest
+  densities, C the capillary force: where C diffuses through the particles instead of moving
+  with them (a large mobility, session 38) the two part, and the angles above, read from C,
+  no longer say where the gas's mass is.
+Sessions 37-38, docs/validation.md.
 """
 import argparse
 import glob
@@ -70,7 +75,8 @@ def circle_angle(x, C, ymin):
 
 def measure(d, xo=0.0045, ymin=0.001):
     """Per snapshot of the run folder d: a dict of t, foot_right, foot_left, height, angle_cap,
-    angle_fit, fit_radius, area, angle_height (SI units, angles in degrees).  SystemExit with a
+    angle_fit, fit_radius, area, angle_height (SI units, angles in degrees) and mismatch (-1
+    where the snapshot has no phase or the config no interface.liquid).  SystemExit with a
     message for a folder that is not a 2D run with C in its snapshots."""
     cfg_path = os.path.join(d, "config.resolved.yaml")
     snaps = sorted(glob.glob(os.path.join(d, "snap_*.h5")))
@@ -81,13 +87,21 @@ def measure(d, xo=0.0045, ymin=0.001):
     if cfg.get("dim", 2) != 2 or "C" not in cfg.get("output", {}).get("fields", ["C"]):
         sys.exit(f"contact_angle_2d.py: error: {d} is not a 2D run with the colour C in its snapshots")
     dx = float(cfg["resolution"]["dx"])
+    names = list(cfg.get("phases", {}))
+    itf_liquid = (cfg.get("interface") or {}).get("liquid")
+    liquid = names.index(itf_liquid) if itf_liquid in names else None
     out = []
     for f in snaps:
         with h5py.File(f, "r") as hf:
             t = float(hf.attrs["time"])
             x, C, kind = hf["x"][:], hf["C"][:], hf["kind"][:]
+            phase = hf["phase"][:] if "phase" in hf else None
         fl = kind == 0
         x, C = x[fl], C[fl]
+        mismatch = -1
+        if phase is not None and liquid is not None:
+            wet = phase[fl] == liquid
+            mismatch = int(np.count_nonzero(wet & (C < 0)) + np.count_nonzero(~wet & (C > 0)))
         row = np.abs(x[:, 1] - dx / 2) < 0.25 * dx
         feet = []
         for side in (1.0, -1.0):
@@ -100,7 +114,7 @@ def measure(d, xo=0.0045, ymin=0.001):
         fit, R = circle_angle(x, C, ymin)
         area = float(np.count_nonzero((C < 0) & (x[:, 1] > 0))) * dx * dx
         out.append(dict(t=t, foot_right=feet[0], foot_left=feet[1], height=H, angle_cap=cap, angle_fit=fit,
-                        fit_radius=R, area=area, angle_height=height_angle(H, area), dx=dx))
+                        fit_radius=R, area=area, angle_height=height_angle(H, area), mismatch=mismatch, dx=dx))
     return out
 
 
@@ -117,7 +131,8 @@ def main():
             print(f"  t {r['t'] * 1e3:6.1f} ms  foot {r['foot_right'] * 1e3:.3f} / {r['foot_left'] * 1e3:.3f} mm  "
                   f"height {r['height'] * 1e3:.3f} mm  "
                   f"angle_cap {r['angle_cap']:5.1f}  angle_fit {r['angle_fit']:5.1f} (R {r['fit_radius'] * 1e3:.2f} mm)  "
-                  f"angle_height {r['angle_height']:5.1f} (area {r['area'] * 1e6:.2f} mm^2)")
+                  f"angle_height {r['angle_height']:5.1f} (area {r['area'] * 1e6:.2f} mm^2)"
+                  + (f"  mismatch {r['mismatch']}" if r["mismatch"] >= 0 else ""))
 
 
 if __name__ == "__main__":

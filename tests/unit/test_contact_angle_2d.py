@@ -80,3 +80,21 @@ def test_a_folder_that_is_not_a_2d_run_is_refused(tmp_path, monkeypatch):
     monkeypatch.setattr(sys, "argv", ["contact_angle_2d.py", str(tmp_path / "run3d")])
     with pytest.raises(SystemExit, match="not a 2D run"):
         ca.main()
+
+
+def test_mismatch_counts_the_labels_that_disagree_with_the_colour(tmp_path):
+    run = tmp_path / "run"
+    _snapshot(run, 60.0)
+    (run / "config.resolved.yaml").write_text(yaml.safe_dump(
+        {"resolution": {"dx": 1.0e-4}, "phases": {"water": {}, "air": {}}, "interface": {"liquid": "water"}},
+        sort_keys=False))  # (the phase index is the order in the file, as psph writes it)
+    with h5py.File(run / "snap_00000.h5", "a") as f:
+        C, kind = f["C"][:], f["kind"][:]
+        phase = np.where(C > 0, 0, 1).astype(np.int8)  # water 0 where C > 0, air 1
+        flip = np.flatnonzero(kind == 0)[:7]  # seven fluid particles relabelled
+        phase[flip] = 1 - phase[flip]
+        phase[kind == 1] = 0  # walls do not count
+        f["phase"] = phase
+    (row,) = ca.measure(str(run))
+    assert row["mismatch"] == 7
+    assert abs(row["angle_height"] - 60.0) < 1.0  # the angles are read from C, not the labels
