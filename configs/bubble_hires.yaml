@@ -25,12 +25,10 @@
 #   qsub jobs/pbs.sh
 # or by hand: mpirun -n 32 python -m psph configs/bubble_hires.yaml --walltime 3h55m
 #             mpirun -n 32 python -m psph configs/bubble_hires.yaml --restart latest
-# Session 38 (docs/validation.md): on the 2D contact-line bench a resolved profile
-# (eps >= 1.0 dx; here eps = h = 1.3 dx) settles within ~7 deg of the set 30 deg only
-# with a mobility of at least eps^2/(16 mu) (Yue, Zhou & Feng 2010; here 4.2e-6, the
-# acoustic rule gives 2.3e-6) and the mirror wall stress; to try them (not run, and
-# the larger M costs sub-cycled Cahn-Hilliard steps):
-#   --set interface.mobility_rule=contact_line --set interface.wall_stress=mirror
+# Session 38 (docs/validation.md): on the 2D contact-line bench the scenes' thin
+# profile (eps 0.7 dx) is pinned by the lattice and leaves the contact angle ~25-30
+# deg above the set one; the default width here, eps = h = 1.3 dx, removes about a
+# third of that (a 2D cap set at 30 deg settles at ~48 deg, not ~58).
 # Slabs are cut along z (the longest axis, 19 mm): at most ~33 ranks
 # (slab width >= the interaction radius, 0.57 mm); for more ranks set
 # parallel.axis or a taller pool.
