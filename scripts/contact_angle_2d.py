@@ -21,7 +21,9 @@ Per snapshot:
   C > 0, or the liquid's with C < 0).  The labels carry the particles' masses and rest
   densities, C the capillary force: where C diffuses through the particles instead of moving
   with them (a large mobility, session 38) the two part, and the angles above, read from C,
-  no longer say where the gas's mass is.
+  no longer say where the gas's mass is;
+- angle_labels: angle_height from the labels instead of C (the last gas-to-liquid change of
+  label up the axis, and dx^2 per gas-labelled particle above the plate): where the mass is.
 Sessions 37-38, docs/validation.md.
 """
 import argparse
@@ -75,8 +77,8 @@ def circle_angle(x, C, ymin):
 
 def measure(d, xo=0.0045, ymin=0.001):
     """Per snapshot of the run folder d: a dict of t, foot_right, foot_left, height, angle_cap,
-    angle_fit, fit_radius, area, angle_height (SI units, angles in degrees) and mismatch (-1
-    where the snapshot has no phase or the config no interface.liquid).  SystemExit with a
+    angle_fit, fit_radius, area, angle_height (SI units, angles in degrees), mismatch and
+    angle_labels (-1 and nan where the snapshot has no phase or the config no interface.liquid).  SystemExit with a
     message for a folder that is not a 2D run with C in its snapshots."""
     cfg_path = os.path.join(d, "config.resolved.yaml")
     snaps = sorted(glob.glob(os.path.join(d, "snap_*.h5")))
@@ -98,10 +100,15 @@ def measure(d, xo=0.0045, ymin=0.001):
             phase = hf["phase"][:] if "phase" in hf else None
         fl = kind == 0
         x, C = x[fl], C[fl]
-        mismatch = -1
+        mismatch, angle_labels = -1, float("nan")
         if phase is not None and liquid is not None:
             wet = phase[fl] == liquid
             mismatch = int(np.count_nonzero(wet & (C < 0)) + np.count_nonzero(~wet & (C > 0)))
+            # the same height-and-area angle from the labels (+1 liquid, -1 gas) instead of C
+            lab = np.where(wet, 1.0, -1.0)
+            col_l = (np.abs(x[:, 0] - xo) < 0.75 * dx) & (x[:, 1] > 0)
+            H_l = crossing(x[col_l, 1], lab[col_l], last=True)
+            angle_labels = height_angle(H_l, float(np.count_nonzero(~wet & (x[:, 1] > 0))) * dx * dx)
         row = np.abs(x[:, 1] - dx / 2) < 0.25 * dx
         feet = []
         for side in (1.0, -1.0):
@@ -114,7 +121,8 @@ def measure(d, xo=0.0045, ymin=0.001):
         fit, R = circle_angle(x, C, ymin)
         area = float(np.count_nonzero((C < 0) & (x[:, 1] > 0))) * dx * dx
         out.append(dict(t=t, foot_right=feet[0], foot_left=feet[1], height=H, angle_cap=cap, angle_fit=fit,
-                        fit_radius=R, area=area, angle_height=height_angle(H, area), mismatch=mismatch, dx=dx))
+                        fit_radius=R, area=area, angle_height=height_angle(H, area), mismatch=mismatch,
+                        angle_labels=angle_labels, dx=dx))
     return out
 
 
@@ -132,7 +140,7 @@ def main():
                   f"height {r['height'] * 1e3:.3f} mm  "
                   f"angle_cap {r['angle_cap']:5.1f}  angle_fit {r['angle_fit']:5.1f} (R {r['fit_radius'] * 1e3:.2f} mm)  "
                   f"angle_height {r['angle_height']:5.1f} (area {r['area'] * 1e6:.2f} mm^2)"
-                  + (f"  mismatch {r['mismatch']}" if r["mismatch"] >= 0 else ""))
+                  + (f"  mismatch {r['mismatch']}  angle_labels {r['angle_labels']:5.1f}" if r["mismatch"] >= 0 else ""))
 
 
 if __name__ == "__main__":

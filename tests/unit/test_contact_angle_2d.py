@@ -98,3 +98,6 @@ def test_mismatch_counts_the_labels_that_disagree_with_the_colour(tmp_path):
     (row,) = ca.measure(str(run))
     assert row["mismatch"] == 7
     assert abs(row["angle_height"] - 60.0) < 1.0  # the angles are read from C, not the labels
+    # the labels' own angle: seven of ~7,000 relabelled particles (in a corner, far from the
+    # cap) do not move it off the cap's 60 deg
+    assert abs(row["angle_labels"] - 60.0) < 1.5, row["angle_labels"]
