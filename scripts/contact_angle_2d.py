@@ -78,8 +78,9 @@ def circle_angle(x, C, ymin):
 def measure(d, xo=0.0045, ymin=0.001):
     """Per snapshot of the run folder d: a dict of t, foot_right, foot_left, height, angle_cap,
     angle_fit, fit_radius, area, angle_height (SI units, angles in degrees), mismatch and
-    angle_labels (-1 and nan where the snapshot has no phase or the config no interface.liquid).  SystemExit with a
-    message for a folder that is not a 2D run with C in its snapshots."""
+    angle_labels (-1 and nan where the snapshot has no phase or the config no
+    interface.liquid).  SystemExit with a message for a folder that is not a 2D run with C in
+    its snapshots."""
     cfg_path = os.path.join(d, "config.resolved.yaml")
     snaps = sorted(glob.glob(os.path.join(d, "snap_*.h5")))
     if not os.path.isfile(cfg_path) or not snaps:
