@@ -185,3 +185,5 @@ def test_a_field_of_another_model_is_refused_by_name(tmp_path, capsys):
     assert main([str(cfg), "--out", str(tmp_path / "o"), "--max-steps", "1"]) == 2
     err = capsys.readouterr().err
     assert "'output.fields'" in err and "phi" in err and "this scene has" in err
+    out = tmp_path / "o"  # refused before the first snapshot: no snapshot or checkpoint there
+    assert not out.exists() or not any(out.rglob("*.h5"))
