@@ -2,7 +2,11 @@
 measure: prints K / K_exact per model and resolution.
 
     scripts/in-env python scripts/mode2_stiffness.py --resolution 20 --resolution 40 [--dim 3]
-        [--model csf --model diffuse] [--opt KEY=VALUE ...] [--json F]
+        [--model csf --model diffuse] [--opt KEY=VALUE ...] [--jitter J [--seed S]] [--json F]
+
+--jitter J (csf): the fluid particles moved off the lattice by a Gaussian displacement of
+rms J dx before the measure (a disordered arrangement, as a flow leaves it); the capillary
+force is then the difference of two evaluations with sigma and 2 sigma.
 """
 import argparse
 import json
@@ -18,6 +22,8 @@ def main():
     ap.add_argument("--model", action="append", choices=("csf", "diffuse"))
     ap.add_argument("--dim", type=int, default=2, choices=(2, 3))
     ap.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--jitter", type=float, default=0.0, help="rms displacement off the lattice, in dx (csf)")
+    ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json")
     a = ap.parse_args()
     bad = [kv for kv in a.opt if "=" not in kv]
@@ -31,13 +37,13 @@ def main():
         for N in a.resolution or [20, 40]:
             t0 = time.perf_counter()
             try:
-                r = mode2_stiffness(N, {**opts, "model": model}, dim=a.dim)
+                r = mode2_stiffness(N, {**opts, "model": model}, dim=a.dim, jitter=a.jitter, seed=a.seed)
             except ValueError as e:  # an unused option, a bad value (the config's own messages)
                 print(f"error: {e}", file=sys.stderr)
                 return 2
             r["wall_time_s"] = time.perf_counter() - t0
             out.append(r)
-            print(f"{model:8s} {a.dim}D N = {N:3d}: K / K_exact = {r['stiffness_ratio']:.4f} "
+            print(f"{model:8s} {a.dim}D N = {N:3d}, jitter {a.jitter:g} dx: K / K_exact = {r['stiffness_ratio']:.4f} "
                   f"(fit residual {r['fit_residual']:.3f}, {r['wall_time_s']:.0f} s)", flush=True)
     if a.json:
         with open(a.json, "w") as f:

@@ -28,6 +28,7 @@ The diffuse model's colour is relaxed at frozen particles first (as in every dif
 """
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -45,9 +46,18 @@ def exact_stiffness(R: float, sigma: float, dim: int) -> float:
     return 3.0 * math.pi * sigma * R if dim == 2 else 64.0 * math.pi * sigma * R * R / 15.0
 
 
-def _capillary_acceleration(N: int, d: float, opts: dict, dim: int, R: float, side: float):
+def _capillary_acceleration(N: int, d: float, opts: dict, dim: int, R: float, side: float,
+                            jitter: float = 0.0, seed: int = 0):
     """The drop r = R (1 + d f) on the lattice at rest: (simulation, fluid mask, accelerations),
-    the accelerations being the capillary force's alone (module docstring)."""
+    the accelerations being the capillary force's alone (module docstring).
+
+    jitter > 0 (in units of dx): every fluid particle is first moved by a Gaussian
+    displacement of that rms length (the phases stay those of the lattice positions), an
+    arrangement like the disordered one a flow leaves.  Pressure forces no longer vanish
+    there, so the capillary force is taken as the difference of two evaluations at the same
+    positions, with sigma doubled in the second (the stress forms are linear in sigma; the
+    background pressure and the sound speed of the cases do not follow sigma here).  csf
+    only: the diffuse colour's relaxation would differ between the two."""
     from ..config import validate
     from ..parallel.comm import serial
     from ..simulation import Simulation
@@ -61,18 +71,35 @@ def _capillary_acceleration(N: int, d: float, opts: dict, dim: int, R: float, si
     if unused:  # (a typo would otherwise measure the default silently)
         raise ValueError(f"capillary measure: option(s) {', '.join(unused)} not used (it reads: "
                          f"{', '.join(sorted(o.read))})")
-    sim = Simulation(validate(cfg), serial())
-    sim._begin_step()
-    P = sim.P
-    a = np.zeros((P.n_real, dim))
-    diffuse = sim.model.interface == "diffuse"
-    sim.solver.evaluate(P, a, np.zeros(P.n_real), np.zeros(P.n_real) if diffuse else None)
-    fl = P.real("kind") == 0
-    return sim, fl, a
+
+    def accelerations(sigma_scale):
+        c = copy.deepcopy(cfg)
+        c["interface"]["sigma"] = c["interface"]["sigma"] * sigma_scale
+        sim = Simulation(validate(c), serial())
+        P = sim.P
+        fl = P.real("kind") == 0
+        if jitter > 0.0:
+            rng = np.random.default_rng(seed)
+            x = P.real("x")
+            x[fl] += rng.normal(0.0, jitter * sim.model.dx / math.sqrt(dim), size=(int(fl.sum()), dim))
+        sim._begin_step()
+        a = np.zeros((P.n_real, dim))
+        diffuse = sim.model.interface == "diffuse"
+        sim.solver.evaluate(P, a, np.zeros(P.n_real), np.zeros(P.n_real) if diffuse else None)
+        return sim, fl, a
+
+    if jitter <= 0.0:
+        return accelerations(1.0)
+    if cfg["interface"]["model"] != "csf":
+        raise ValueError("capillary measure: jitter is for the csf model only (docstring)")
+    sim, fl, a1 = accelerations(1.0)
+    _, _, a2 = accelerations(2.0)
+    return sim, fl, a2 - a1
 
 
-def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side: float):
-    sim, fl, a = _capillary_acceleration(N, d, opts, dim, R, side)
+def _power_and_amplitude(N: int, d: float, opts: dict, dim: int, R: float, side: float,
+                         jitter: float = 0.0, seed: int = 0):
+    sim, fl, a = _capillary_acceleration(N, d, opts, dim, R, side, jitter, seed)
     P = sim.P
     diffuse = sim.model.interface == "diffuse"
     x, m, V = P.real("x")[fl], P.real("m")[fl], P.real("vol")[fl]
@@ -109,12 +136,15 @@ def laplace_integral(N: int, opts: dict | None = None, dim: int = 2) -> dict:
 
 
 def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2,
-                    amplitudes=tuple(np.linspace(-0.1, 0.1, 9))) -> dict:
+                    amplitudes=tuple(np.linspace(-0.1, 0.1, 9)), jitter: float = 0.0,
+                    seed: int = 0) -> dict:
     """K / K_exact of the capillary force (docstring above) for the model and form in
-    opts (the two-phase cases' options: model, form, h_factor, kernel, width, ...)."""
+    opts (the two-phase cases' options: model, form, h_factor, kernel, width, ...).
+    jitter (csf): rms displacement of the fluid particles off the lattice, in dx, the same
+    draw (seed) for every amplitude (_capillary_acceleration)."""
     opts = dict(opts or {})
     R, side = tp.OSC_R, (1.0 if dim == 2 else 0.8)
-    rows = [_power_and_amplitude(N, d, opts, dim, R, side) for d in amplitudes]
+    rows = [_power_and_amplitude(N, d, opts, dim, R, side, jitter, seed) for d in amplitudes]
     Q = np.array([r[0] for r in rows])
     de = np.array([r[1] for r in rows])
     sigma = rows[0][2]
@@ -125,4 +155,5 @@ def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2,
     resid = float(np.sqrt(np.mean((Q - A @ [slope, offset]) ** 2)))
     return {"stiffness_ratio": K / K_exact, "K": K, "K_exact": K_exact,
             "fit_residual": resid / (abs(K) * max(abs(de).max(), 1e-300)),
-            "amplitudes": de.tolist(), "power": Q.tolist(), "N": N, "dim": dim, "options": opts}
+            "amplitudes": de.tolist(), "power": Q.tolist(), "N": N, "dim": dim, "options": opts,
+            "jitter": jitter, "seed": seed}

@@ -94,3 +94,26 @@ def test_the_smoothed_normal_keeps_the_stress_form_momentum_conserving_and_stiff
     raw = mode2_stiffness(40, QUINTIC)["stiffness_ratio"]
     smooth = mode2_stiffness(40, {**QUINTIC, "normal_smoothing": "1"})["stiffness_ratio"]
     assert smooth > raw + 0.01, (raw, smooth)  # measured 0.935 -> 0.965
+
+
+def test_the_disordered_measure_reduces_to_the_lattice_one():
+    # jitter > 0 takes the capillary force as a(2 sigma) - a(sigma) at the same positions, so
+    # that the pressure forces of a disordered arrangement cancel; at a vanishing jitter it
+    # must give the single lattice evaluation's K (the stress form is linear in sigma)
+    lattice = mode2_stiffness(20, {"model": "csf"})
+    tiny = mode2_stiffness(20, {"model": "csf"}, jitter=1e-9)
+    assert tiny["stiffness_ratio"] == pytest.approx(lattice["stiffness_ratio"], rel=1e-6)
+    assert tiny["jitter"] == 1e-9 and lattice["jitter"] == 0.0
+
+
+def test_a_disordered_arrangement_still_restores_the_drop_with_about_sigmas_stiffness():
+    # particles 0.2 dx (rms) off the lattice: measured 0.941 / 0.916 / 0.915 for seeds 0-2
+    # (the lattice: 0.943); one evaluation with the disorder's pressure forces left in gives
+    # K / K_exact = -18.9 with a fit residual of 0.98 (measured, session 39)
+    r = mode2_stiffness(20, {"model": "csf"}, jitter=0.2, seed=1)
+    assert 0.85 < r["stiffness_ratio"] < 0.97, r
+
+
+def test_the_jitter_is_refused_where_the_two_evaluations_would_differ():
+    with pytest.raises(ValueError, match="csf"):
+        mode2_stiffness(20, {"model": "diffuse"}, jitter=0.1)
