@@ -44,10 +44,17 @@
 #   N = 12 (--set params.N=12, 36,288 particles): D = 0.124 (+14 %), 39.8 deg;
 #   N = 14 (--set params.N=14, 56,448 particles, 3,594 steps): D = 0.124
 #     (+14 %), theta = 40 deg;
+#   N = 14 in a wider gap (--set params.N=14 --set params.HR=5.0, 89,376
+#     particles, 47 min to G t = 2 on 2 ranks; session 39): D = 0.1186 (+8.4 %),
+#     theta 40.45 deg; unbounded +6.8 %: no gain over N = 12;
 #   unbounded (the wall factor 1.069 divided out): +13.5 % at N = 10,
 #     +6.2 % at N = 12; the periodic images lower D by ~1.3 % (a 9a x 6a cell,
 #     --set params.LR=9 --set params.WR=6), so ~+7.6 % with both removed:
 #     the 5 % target is missed by 1-3 points at N = 12;
+#   why the shape drifts after G t = 2 (session 39): the particles at the
+#     interface disorder with the strain, and on a disordered arrangement the
+#     capillary force restores a deformation 3-5 % less (scripts/mode2_stiffness.py
+#     --jitter); the transport velocity disorders them more and drifts faster;
 #   sigma / h at N = 10 (the earlier default): 0.131, theta 40.7 deg and still
 #     moving; a wider gap and cell (2H = 10a, 8a x 5a) changes D by -4..-7 %
 #     at equal times and does not settle either.
