@@ -53,7 +53,7 @@
 #     the 5 % target is missed by 1-3 points at N = 12;
 #   why the shape drifts after G t = 2 (session 39): the particles at the
 #     interface disorder with the strain, and on a disordered arrangement the
-#     capillary force restores a deformation 3-5 % less (scripts/mode2_stiffness.py
+#     capillary force restores a deformation 2-5 % less (scripts/mode2_stiffness.py
 #     --jitter); the transport velocity disorders them more and drifts faster;
 #   sigma / h at N = 10 (the earlier default): 0.131, theta 40.7 deg and still
 #     moving; a wider gap and cell (2H = 10a, 8a x 5a) changes D by -4..-7 %
