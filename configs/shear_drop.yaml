@@ -51,10 +51,9 @@
 #     +6.2 % at N = 12; the periodic images lower D by ~1.3 % (a 9a x 6a cell,
 #     --set params.LR=9 --set params.WR=6), so ~+7.6 % with both removed:
 #     the 5 % target is missed by 1-3 points at N = 12;
-#   why the shape drifts after G t = 2 (session 39): the particles at the
-#     interface disorder with the strain, and on a disordered arrangement the
-#     capillary force restores a deformation 2-5 % less (scripts/mode2_stiffness.py
-#     --jitter); the transport velocity disorders them more and drifts faster;
+#   the drift after G t = 2 is not the particles' disorder (session 39):
+#     particle shifting keeps the interface regular and D drifts as much, 2 %
+#     higher; the transport velocity drifts faster (0.148 at G t 4-5);
 #   sigma / h at N = 10 (the earlier default): 0.131, theta 40.7 deg and still
 #     moving; a wider gap and cell (2H = 10a, 8a x 5a) changes D by -4..-7 %
 #     at equal times and does not settle either.
