@@ -142,6 +142,8 @@ def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2,
     opts (the two-phase cases' options: model, form, h_factor, kernel, width, ...).
     jitter (csf): rms displacement of the fluid particles off the lattice, in dx, the same
     draw (seed) for every amplitude (_capillary_acceleration)."""
+    if not (math.isfinite(jitter) and jitter >= 0.0):
+        raise ValueError(f"capillary measure: jitter must be a displacement >= 0 (in dx), got {jitter!r}")
     opts = dict(opts or {})
     R, side = tp.OSC_R, (1.0 if dim == 2 else 0.8)
     rows = [_power_and_amplitude(N, d, opts, dim, R, side, jitter, seed) for d in amplitudes]

@@ -117,3 +117,8 @@ def test_a_disordered_arrangement_still_restores_the_drop_with_about_sigmas_stif
 def test_the_jitter_is_refused_where_the_two_evaluations_would_differ():
     with pytest.raises(ValueError, match="csf"):
         mode2_stiffness(20, {"model": "diffuse"}, jitter=0.1)
+
+
+def test_a_negative_jitter_is_refused_by_name():
+    with pytest.raises(ValueError, match="jitter must be a displacement >= 0"):
+        mode2_stiffness(20, {"model": "csf"}, jitter=-0.1)
