@@ -124,6 +124,7 @@ class Runner:
     def __init__(self, cfg: dict, comm, out_dir: str | None = None, restart: str | None = None,
                  max_steps: int | None = None, end_time: float | None = None, walltime: float | None = None,
                  source: str | None = None, overwrite: bool = False):
+        from .io.lock import OutputLock
         from .io.snapshot import check_writable
 
         self.cfg = cfg
@@ -138,6 +139,7 @@ class Runner:
         self.source = source
         self.restart = restart
         self.wall0 = time.perf_counter()
+        self._lock = None
         self.stop = StopFlag()
         from .open_boundaries import ZONE_FIELDS
         from .scene import OPTIONAL_FIELDS, CORE_EXTRA
@@ -155,6 +157,7 @@ class Runner:
             raise InputError(f"output folder {self.out} already holds a run ({len(old)} snapshot/checkpoint files): "
                              f"continue it with --restart latest, or choose another --out, or pass --overwrite")
         check_writable(comm, self.out)  # OutputError on every rank; nothing written yet
+        self._lock = OutputLock(comm, self.out)  # OutputBusy (exit 2) on every rank if another run holds it
         if old and overwrite and not restart:
             comm.barrier()
             if comm.rank == 0:
@@ -283,6 +286,20 @@ class Runner:
 
     # ------------------------------------------------------------------ loop
     def run(self) -> int:
+        """Set up, step to the end (or a stop), write the last snapshot and checkpoint;
+        the exit code.  The output folder is released however it ends."""
+        try:
+            return self._run()
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        """Release the output folder's lock (run() does it when it returns or raises)."""
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
+
+    def _run(self) -> int:
         from .log import Progress
 
         self.setup()
@@ -295,7 +312,6 @@ class Runner:
         if self.drop is not None:
             self.drop.maybe_sample(sim)
         n = sim.n_global()
-        steps_left_est = None
         prog = Progress(comm.rank, sim.t, self.t_end, n, every_steps=cfg["output"]["log_every"])
         ck_steps = cfg["output"]["checkpoint_every_steps"]
         ck_secs = cfg["output"]["checkpoint_every_seconds"]
@@ -343,7 +359,6 @@ class Runner:
                     return EXIT_CHECKPOINTED
         finally:
             prog.close()
-        del steps_left_est
         if not snap_written:
             self.snapshot()
         self.checkpoint()

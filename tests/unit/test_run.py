@@ -43,3 +43,38 @@ def test_exploding_velocity_stops_with_step_and_particle(tmp_path, capsys):
     assert "step 1" in err and "particle gid" in err, err
     # the last good snapshot (the initial one) is kept
     assert (out / "snap_00000.h5").exists()
+
+
+def test_a_second_run_on_a_busy_output_folder_is_refused_and_changes_nothing(tmp_path, capsys):
+    """A run holds its output folder (psph/io/lock.py): a second one on the same
+    folder -- a restart or an --overwrite started while the first still runs --
+    exits 2 naming the holder, and leaves the first run's files as they were."""
+    import fcntl
+    import hashlib
+
+    cfg = _cfg(tmp_path)
+    out = tmp_path / "out"
+    assert main([str(cfg), "--out", str(out), "--max-steps", "10"]) == 0
+
+    def digest():
+        return {p.name: hashlib.sha256(p.read_bytes()).hexdigest()
+                for p in sorted(out.rglob("*")) if p.is_file() and p.name != ".psph.lock"}
+
+    before = digest()
+    with open(out / ".psph.lock", "a+") as held:  # another process's run, as the kernel sees it
+        fcntl.flock(held.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        held.seek(0)
+        held.truncate()
+        held.write("pid 4242 on node17, since 2026-12-24 16:38:18\n")
+        held.flush()
+        capsys.readouterr()
+        for extra in (["--restart", "latest", "--max-steps", "20"], ["--overwrite"]):
+            code = main([str(cfg), "--out", str(out)] + extra)
+            err = capsys.readouterr().err
+            assert code == 2, err
+            assert "in use by another psph run" in err and "pid 4242 on node17" in err, err
+        assert digest() == before
+    # released (the holder ended): the restart goes on, and releases the folder itself
+    assert main([str(cfg), "--out", str(out), "--restart", "latest", "--max-steps", "20"]) == 0
+    assert (out / ".psph.lock").read_text() == "released\n"
+    assert main([str(cfg), "--out", str(out), "--restart", "latest", "--max-steps", "25"]) == 0
