@@ -26,6 +26,17 @@ kind, phase).  For each snapshot it prints
   (the fitted ellipsoid's normal; a steady shape has un -> 0 against the
   tangential tank-treading speed ``ut``, both in units of G a).
 
+* with ``--stiffness``, ``K``: the capillary force's restoring power on the run's own
+  arrangement against the sharp interface's.  The scene is rebuilt from the run's
+  config.resolved.yaml, its particles put where the snapshot has them (by gid), and
+  the capillary acceleration taken as a(2 sigma) - a(sigma) (the pressure and viscous
+  forces, the same in both, cancel); its power on the pure strain
+  u = e_L (e_L.x') - e_B (e_B.x') about the drop (e_L, e_B its major and minor axes in
+  the flow-gradient plane, from the grid colour) against -sigma dA/d(eps), A the area
+  of the ellipsoid with the grid colour's semi-axes strained alike (the surface
+  energy's rate).  K = 1 for a sharp interface; session 15's lattice stiffness is the
+  same measure on a drop cut from the lattice.  Two force evaluations a snapshot.
+
 Why: the drop's D rises slowly after G t = 2 in every run so far (session 34,
 39); the second moments see the whole set of drop particles, so this separates
 a change of the interface's shape from a rearrangement inside it or particles
@@ -77,6 +88,21 @@ def grid_D(d_all, isd, dx, a):
     """D of the region where the particles' Shepard-averaged colour exceeds 1/2,
     sampled on a grid of spacing dx/4 (support 2 dx): the interface's shape, with
     every interior point weighted alike whatever the particles inside do."""
+    ii, g = _grid_inside(d_all, isd, dx, a)
+    return moments_D(ii, np.ones(len(ii)), g)
+
+
+def grid_axes(d_all, isd, dx, a):
+    """(semi-axes, axes as columns, centre) of the grid colour's region, from its second
+    moments (an ellipsoid's semi-axes are sqrt(5 l))."""
+    ii, g = _grid_inside(d_all, isd, dx, a)
+    c = ii.mean(axis=0)
+    d = ii - c
+    w, E = np.linalg.eigh(d.T @ d / len(d) + g * g / 12.0 * np.eye(3))
+    return np.sqrt(5.0 * np.clip(w, 0.0, None)), E, c
+
+
+def _grid_inside(d_all, isd, dx, a):
     g = dx / 4.0
     ext = np.array([2.0 * a, 2.0 * a, 1.5 * a])
     lo = -ext
@@ -86,8 +112,75 @@ def grid_D(d_all, isd, dx, a):
     den = np.zeros(shape)
     _splat(np.ascontiguousarray(d_all[sel]), isd[sel].astype(np.float64), lo, g, shape, 2.0 * dx, num, den)
     inside = (den > 0) & (num > 0.5 * den)
-    ii = np.argwhere(inside).astype(float) * g + lo
-    return moments_D(ii, np.ones(len(ii)), g)
+    return np.argwhere(inside).astype(float) * g + lo, g
+
+
+def ellipsoid_area(a, b, c, n=160):
+    """Area of the ellipsoid with semi-axes a, b, c (Gauss-Legendre in cos(theta), n x 2n
+    nodes: 1e-12 relative for the shapes here)."""
+    u, wu = np.polynomial.legendre.leggauss(n)
+    ph = (np.arange(2 * n) + 0.5) * np.pi / n
+    U, P = np.meshgrid(u, ph, indexing="ij")
+    s = np.sqrt(1.0 - U * U)
+    f = np.sqrt((b * c * s * np.cos(P)) ** 2 + (a * c * s * np.sin(P)) ** 2 + (a * b * U) ** 2)
+    return float((f * wu[:, None]).sum() * (np.pi / n))
+
+
+class CapillaryStiffness:
+    """K of a snapshot's arrangement (module docstring, --stiffness)."""
+
+    def __init__(self, run: Path):
+        from psph.config import load
+
+        self.cfg = load(str(run / "config.resolved.yaml"))
+        if self.cfg["interface"]["model"] != "csf":
+            raise SystemExit(f"{run}: --stiffness is for the csf model (the diffuse colour would "
+                             f"relax differently between the two evaluations)")
+
+    def _accel(self, X, scale):
+        import copy
+
+        from psph.parallel.comm import serial
+        from psph.simulation import Simulation
+
+        c = copy.deepcopy(self.cfg)
+        c["interface"]["sigma"] = c["interface"]["sigma"] * scale
+        sim = Simulation(c, serial())
+        P = sim.P
+        P.real("x")[:] = X[P.real("gid")]
+        P.real("v")[:] = 0.0
+        sim._begin_step()
+        acc = np.zeros((P.n_real, sim.model.dim))
+        sim.solver.evaluate(P, acc, np.zeros(P.n_real), None)
+        return sim, acc
+
+    def __call__(self, gid, x) -> float:
+        X = np.zeros((int(gid.max()) + 1, 3))
+        X[gid] = x
+        sim, a1 = self._accel(X, 1.0)
+        _, a2 = self._accel(X, 2.0)
+        P = sim.P
+        xs, fl, m = P.real("x"), P.real("kind") == 0, P.real("m")
+        isd = fl & (P.real("phase") == sim.model.liquid)
+        dom = self.cfg["domain"]
+        L = np.asarray(dom["hi"], float) - np.asarray(dom["lo"], float)
+        d = xs - xs[isd].mean(axis=0)
+        for k in range(3):
+            if dom["periodic"][k]:
+                d[:, k] -= L[k] * np.round(d[:, k] / L[k])
+        semi, E, c = grid_axes(d[fl], isd[fl], sim.model.dx, float(self.cfg["params"]["a"]))
+        d = d - c
+        iW = int(np.argmax(np.abs(E[2, :])))
+        rest = [i for i in range(3) if i != iW]
+        iL, iB = (rest[1], rest[0]) if semi[rest[1]] >= semi[rest[0]] else (rest[0], rest[1])
+        eL, eB = E[:, iL], E[:, iB]
+        u = np.outer(d @ eL, eL) - np.outer(d @ eB, eB)
+        power = float((m[fl, None] * (a2 - a1)[fl] * u[fl]).sum())
+        e = 1e-4
+        dA = (ellipsoid_area(semi[iL] * (1 + e), semi[iB] * (1 - e), semi[iW])
+              - ellipsoid_area(semi[iL] * (1 - e), semi[iB] * (1 + e), semi[iW])) / (2 * e)
+        exact = -sim.model.sigma * dA
+        return power / exact if abs(exact) > 0 else float("nan")
 
 
 def _unwrap_about(x, c, L, periodic):
@@ -153,8 +246,8 @@ def level(A, d):
     return (f - 1.0) / np.linalg.norm(g, axis=1), g / np.linalg.norm(g, axis=1)[:, None]
 
 
-def analyse(snap: Path, cfg: dict) -> dict:
-    data, attrs = read_snapshot(snap, ["x", "v", "rho", "kind", "phase"])
+def analyse(snap: Path, cfg: dict, stiffness: "CapillaryStiffness | None" = None) -> dict:
+    data, attrs = read_snapshot(snap, ["x", "v", "rho", "kind", "phase"] + (["gid"] if stiffness else []))
     p = cfg["params"]
     a, G = float(p["a"]), float(p["G"])
     dx = 2.0 * a / float(p["N"])
@@ -211,7 +304,8 @@ def analyse(snap: Path, cfg: dict) -> dict:
     _, nrm = level(A, mid - s)
     un = np.sum(vmid * nrm, axis=1)
     ut = np.linalg.norm(vmid - un[:, None] * nrm, axis=1)
-    return {"t": float(attrs.get("time", attrs.get("t"))), "n_drop": int(isd.sum()),
+    K = stiffness(data["gid"], data["x"]) if stiffness else None
+    return {"t": float(attrs.get("time", attrs.get("t"))), "n_drop": int(isd.sum()), "K": K,
             "largest_fraction": float(big.mean()), "D_mom": float(D_mom), "ang_mom": float(ang_mom),
             "D_big": float(D_big), "D_grid": float(D_grid), "ang_grid": float(ang_grid), "D_srf": float(D_srf), "ang_srf": float(ang_srf),
             "L_srf": float(Ls), "B_srf": float(Bs), "W_srf": float(Ws),
@@ -224,6 +318,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run", type=Path)
     ap.add_argument("--every", type=int, default=1, help="every K-th snapshot")
+    ap.add_argument("--stiffness", action="store_true",
+                    help="also K, the capillary force's restoring power on each snapshot's arrangement (csf)")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
     cfgf = args.run / "config.resolved.yaml"
@@ -233,15 +329,16 @@ def main(argv=None):
     snaps = sorted(args.run.glob("snap_*.h5"))[:: args.every]
     if not snaps:
         raise SystemExit(f"{args.run}: no snap_*.h5")
+    stiff = CapillaryStiffness(args.run) if args.stiffness else None
     out = []
     print(f"{'G t':>6} {'D_mom':>7} {'D_big':>7} {'D_srf':>7} {'D_grid':>7} {'ang_m':>6} {'ang_g':>6} {'ang_s':>6} {'L_s':>6} {'B_s':>6} {'W_s':>6}"
-          f" {'fit/dx':>6} {'frac':>6} {'d_out':>5} {'m_in':>5} {'un':>6} {'ut':>6}")
+          f" {'fit/dx':>6} {'frac':>6} {'d_out':>5} {'m_in':>5} {'un':>6} {'ut':>6}" + (f" {'K':>6}" if stiff else ""))
     for sn in snaps:
-        r = analyse(sn, cfg)
+        r = analyse(sn, cfg, stiff)
         out.append(r)
         print(f"{r['t']:6.2f} {r['D_mom']:7.4f} {r['D_big']:7.4f} {r['D_srf']:7.4f} {r['D_grid']:7.4f} {r['ang_mom']:6.2f} {r['ang_grid']:6.2f} {r['ang_srf']:6.2f}"
               f" {r['L_srf']:6.3f} {r['B_srf']:6.3f} {r['W_srf']:6.3f} {r['fit_rms_dx']:6.3f} {r['largest_fraction']:6.4f}"
-              f" {r['drop_out']:5d} {r['matrix_in']:5d} {r['un_rms']:6.3f} {r['ut_rms']:6.3f}")
+              f" {r['drop_out']:5d} {r['matrix_in']:5d} {r['un_rms']:6.3f} {r['ut_rms']:6.3f}" + (f" {r['K']:6.3f}" if stiff else ""))
     if args.json:
         args.json.write_text(json.dumps(out, indent=1))
 

@@ -75,3 +75,44 @@ def test_stray_drop_particles_raise_the_moments_and_not_the_shape(tmp_path):
     assert r["D_mom"] / D - 1 > 0.05, r["D_mom"]
     assert abs(r["D_big"] / D - 1) < 0.02 and abs(r["D_grid"] / D - 1) < 0.03, r
     assert r["drop_out"] >= 40
+
+
+def test_ellipsoid_area_against_closed_forms():
+    assert abs(sds.ellipsoid_area(1.0, 1.0, 1.0) / (4 * math.pi) - 1) < 1e-12
+    a, c = 2.0, 1.0  # prolate spheroid (a, c, c): 2 pi c^2 (1 + a/(c e) asin e), e^2 = 1 - c^2/a^2
+    e = math.sqrt(1 - c * c / (a * a))
+    assert abs(sds.ellipsoid_area(a, c, c) / (2 * math.pi * c * c * (1 + a / (c * e) * math.asin(e))) - 1) < 1e-12
+
+
+def _stretched_scene(tmp_path, N, delta, tilt=35.0):
+    """The shear drop scene's lattice at N per diameter, its fluid stretched about the drop's
+    centre by the volume-preserving (1 + delta, 1/(1 + delta), 1) along axes tilted by `tilt`."""
+    from psph.config import dump, load
+    from psph.parallel.comm import serial
+    from psph.simulation import Simulation
+
+    run = tmp_path / f"N{N}"
+    run.mkdir()
+    cfg = load(str(ROOT / "configs" / "shear_drop.yaml"), [f"params.N={N}"])
+    (run / "config.resolved.yaml").write_text(dump(cfg))
+    P = Simulation(cfg, serial()).P
+    x = P.real("x").copy()
+    fl = P.real("kind") == 0
+    c = np.array([3.0, 0.0, 2.0])
+    th = math.radians(tilt)
+    R = np.array([[math.cos(th), -math.sin(th), 0.0], [math.sin(th), math.cos(th), 0.0], [0.0, 0.0, 1.0]])
+    F = R @ np.diag([1 + delta, 1 / (1 + delta), 1.0]) @ R.T
+    x[fl] = c + (x[fl] - c) @ F.T
+    return run, P.real("gid").copy(), x
+
+
+def test_capillary_stiffness_is_a_restoring_force_that_converges_with_resolution(tmp_path):
+    """--stiffness: on a stretched lattice drop the capillary force's power on the strain
+    that stretches it further opposes it (K > 0) with the sharp interface's magnitude to a
+    lattice error (session 15: 0.90 at N = 10 for a drop cut from the lattice), and comes
+    closer to it at the finer spacing."""
+    K = {}
+    for N in (6, 10):
+        run, gid, x = _stretched_scene(tmp_path, N, 0.1)
+        K[N] = sds.CapillaryStiffness(run)(gid, x)
+    assert 0.6 < K[6] < K[10] < 1.1, K
