@@ -51,15 +51,23 @@
 #     +6.2 % at N = 12; the periodic images lower D by ~1.3 % (a 9a x 6a cell,
 #     --set params.LR=9 --set params.WR=6), so ~+7.6 % with both removed:
 #     the 5 % target is missed by 1-3 points at N = 12;
-#   the drift after G t = 2 is not the particles' disorder (session 39):
+#   critical Ca (session 40; --set params.N=8 --set params.LR=10
+#     --set params.Ca=CA, to G t = 12): 0.26 steady (D 0.46), 0.34 stretches
+#     without end, 0.30 still creeping: Ca_c ~0.3 against 0.42, the
+#     over-deformation above; no breakup reached;
+#   the drift after G t = 2 is the interface's own shape (session 40) and
+#   not the particles' disorder (session 39):
 #     particle shifting keeps the interface regular and D drifts as much, 2 %
 #     higher; the transport velocity drifts faster (0.148 at G t 4-5);
 #   sigma / h at N = 10 (the earlier default): 0.131, theta 40.7 deg and still
 #     moving; a wider gap and cell (2H = 10a, 8a x 5a) changes D by -4..-7 %
 #     at equal times and does not settle either.
-# Of the +21 % at N = 10, +6.9 % is the walls and ~11 % the capillary force's
-# lattice stiffness (session 15: 0.90 of sigma's at N = 10, 0.97 at 14 and 20);
-# D does not fall further from N = 12 to 14 (docs/validation.md, "Session 34").
+# Of the +21 % at N = 10, +6.9 % is the walls; the capillary force itself is near
+# sigma's on the run's own arrangement (K 0.96-1.00 once the interface layer has
+# settled, session 40; the lattice's 0.90 of session 15 holds only while the
+# start's lattice lasts), so with the images and the drop's size ~+8 % is
+# explained and ~12 points are not; D does not fall further from N = 12 to 14
+# (docs/validation.md, "Session 34", "Session 40").
 # Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10) keep elongating
 # (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
