@@ -57,7 +57,12 @@ class OutputLock:
             import fcntl
         except ImportError:  # pragma: no cover - not POSIX
             return None
-        fh = open(self.path, "a+")
+        # every failure becomes a message that all ranks raise: an exception on rank 0
+        # alone would leave the others waiting in the broadcast
+        try:
+            fh = open(self.path, "a+")
+        except OSError as e:
+            return f"output folder {str(self.path.parent)!r}: cannot open its lock file: {e.strerror or e}"
         try:
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -73,7 +78,7 @@ class OutputLock:
                 log.info(f"{self.path}: the file system has no flock ({e.strerror}); "
                          f"this run does not guard its output folder against a second run")
                 return None
-            raise
+            return f"output folder {str(self.path.parent)!r}: cannot lock {self.path.name}: {e.strerror or e}"
         fh.seek(0)
         fh.truncate()
         fh.write(f"pid {os.getpid()} on {socket.gethostname()}, since "

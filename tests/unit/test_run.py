@@ -78,3 +78,15 @@ def test_a_second_run_on_a_busy_output_folder_is_refused_and_changes_nothing(tmp
     assert main([str(cfg), "--out", str(out), "--restart", "latest", "--max-steps", "20"]) == 0
     assert (out / ".psph.lock").read_text() == "released\n"
     assert main([str(cfg), "--out", str(out), "--restart", "latest", "--max-steps", "25"]) == 0
+
+
+def test_an_output_folder_whose_lock_cannot_be_taken_is_refused_by_name(tmp_path, capsys):
+    """A lock file that cannot be opened (here a folder in its place) is bad input named on
+    every rank, not an exception on rank 0 alone (which would leave the others waiting)."""
+    out = tmp_path / "out"
+    (out / ".psph.lock").mkdir(parents=True)
+    code = main([str(_cfg(tmp_path)), "--out", str(out), "--max-steps", "5"])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "cannot open its lock file" in err and str(out) in err, err
+    assert not list(out.glob("snap_*.h5"))
