@@ -247,7 +247,10 @@ def level(A, d):
 
 
 def analyse(snap: Path, cfg: dict, stiffness: "CapillaryStiffness | None" = None) -> dict:
-    data, attrs = read_snapshot(snap, ["x", "v", "rho", "kind", "phase"] + (["gid"] if stiffness else []))
+    try:
+        data, attrs = read_snapshot(snap, ["x", "v", "rho", "kind", "phase"] + (["gid"] if stiffness else []))
+    except KeyError as e:  # output.fields left one out
+        raise SystemExit(f"{e.args[0]} (list them in output.fields)") from None
     p = cfg["params"]
     a, G = float(p["a"]), float(p["G"])
     dx = 2.0 * a / float(p["N"])
