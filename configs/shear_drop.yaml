@@ -52,8 +52,8 @@
 #     --set params.LR=9 --set params.WR=6), so ~+7.6 % with both removed:
 #     the 5 % target is missed by 1-3 points at N = 12;
 #   critical Ca (session 40; --set params.N=8 --set params.LR=10
-#     --set params.Ca=CA, to G t = 12): 0.26 steady (D 0.46), 0.34 stretches
-#     without end, 0.30 still creeping: Ca_c ~0.3 against 0.42, the
+#     --set params.Ca=CA, to G t = 12): 0.26 / 0.28 steady (D 0.46 / 0.53),
+#     0.32 / 0.34 stretch without end, 0.30 creeps: Ca_c 0.30 +- 0.02 against 0.42, the
 #     over-deformation above; no breakup reached;
 #   the drift after G t = 2 is the interface's own shape (session 40) and
 #   not the particles' disorder (session 39):
