@@ -2,7 +2,9 @@
 deformation against the Stokes law D(t) = D0 exp(-t/tau),
 tau = (mu a / sigma)(2 lam + 3)(19 lam + 16) / (40 (1 + lam))  (Rallison 1980; Maffettone &
 Minale 1998's f1; 2.1875 mu a / sigma at lam = 1), with a the drop's radius from its
-measured volume at each sample.
+measured volume at each sample.  In 2D (scripts/relaxing_drop2d.yaml) the ellipse (mode 2)
+decays with tau = mu a (1 + lam) / sigma, a from the area (the stream-function solution for a
+mode n: rate n sigma / (2 mu a (1 + lam))).
 
     scripts/in-env python scripts/relaxing_drop_fit.py RUN [RUN ...] [--window 0.04] [--json F]
 
@@ -46,8 +48,13 @@ def load(run):
     mu_d = mus.pop(liquid)
     mu_m = list(mus.values())[0]
     lam = mu_d / mu_m
-    a = (V / (4.0 * np.pi / 3.0)) ** (1.0 / 3.0)
-    tau_T = (mu_m * a / sigma) * (2 * lam + 3) * (19 * lam + 16) / (40 * (1 + lam))
+    if int(cfg.get("dim", 3)) == 2:
+        # 2D: mode n decays at n sigma / (2 mu a (1 + lam)), the ellipse is n = 2
+        a = np.sqrt(V / np.pi)
+        tau_T = mu_m * a * (1 + lam) / sigma
+    else:
+        a = (V / (4.0 * np.pi / 3.0)) ** (1.0 / 3.0)
+        tau_T = (mu_m * a / sigma) * (2 * lam + 3) * (19 * lam + 16) / (40 * (1 + lam))
     return t, D * np.cos(2.0 * np.radians(ang)), D, tau_T
 
 

@@ -12,16 +12,16 @@ fitmod = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(fitmod)
 
 
-def _write_run(path: Path, t, D, sigma=10.0, mu=1.0, lam=1.0, radius=1.0):
+def _write_run(path: Path, t, D, sigma=10.0, mu=1.0, lam=1.0, radius=1.0, dim=3):
     path.mkdir()
-    V = 4.0 * np.pi / 3.0 * radius ** 3
+    V = 4.0 * np.pi / 3.0 * radius ** 3 if dim == 3 else np.pi * radius ** 2
     with open(path / "drops.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["step", "t", "volume", "D", "angle"])
         for i, (ti, Di) in enumerate(zip(t, D)):
             # a drop gone past the sphere: D >= 0 with its major axis turned by 90 degrees
             w.writerow([i, ti, V, abs(Di), 0.0 if Di >= 0 else 90.0])
-    cfg = {"interface": {"sigma": sigma, "liquid": "drop"},
+    cfg = {"dim": dim, "interface": {"sigma": sigma, "liquid": "drop"},
            "phases": {"matrix": {"rho0": 1.0, "mu": mu}, "drop": {"rho0": 1.0, "mu": lam * mu}}}
     (path / "config.resolved.yaml").write_text(yaml.safe_dump(cfg))
 
@@ -38,6 +38,16 @@ def test_stokes_decay_recovered(tmp_path):
     assert all(abs(w["ratio"] - 1.0) < 1e-6 for w in loc)
     f = fitmod.fit_offset(tt, Ds, tau_T, 0.1 * tau)
     assert abs(f["D_eq"]) < 2e-4 and abs(f["ratio"] - 1.0) < 0.01
+
+
+def test_2d_uses_the_2d_mode2_time(tmp_path):
+    # 2D, lam = 0.5, radius 1.5 (from the area): tau = mu a (1 + lam) / sigma, not the 3D law
+    tau = 1.0 * 1.5 * 1.5 / 10.0
+    t = np.linspace(0.0, 2.0 * tau, 81)
+    _write_run(tmp_path / "r", t, 0.1 * np.exp(-t / tau), lam=0.5, radius=1.5, dim=2)
+    tt, Ds, D, tau_T = fitmod.load(str(tmp_path / "r"))
+    assert np.allclose(tau_T, tau)
+    assert all(abs(w["ratio"] - 1.0) < 1e-6 for w in fitmod.local_tau(tt, D, tau_T, tau / 2.0))
 
 
 def test_offset_past_the_sphere_recovered(tmp_path):
