@@ -1,0 +1,339 @@
+"""The flow inside and around a relaxing drop (scripts/relaxing_drop2d.yaml,
+scripts/relaxing_drop_cube.yaml) against the Stokes flow its deformation drives in the same
+periodic box: where the SPH drop moves as it should and where it does not.
+
+For equal viscosities (lam = 1) the linear problem is one uniform fluid of viscosity mu with a
+normal surface force on the circle or sphere r = a, so its periodic solution is an FFT on a
+grid, u_k = (I - k k / k^2) f_k / (mu k^2).  The force is the capillary one of the snapshot's
+own deformation D = (L - B) / (L + B) (from the drop particles' second moments):
+  3D: r = a (1 + e P2(cos t)), e = 4 D / 3, f = -(4 sigma e / a) P2(cos t) n delta(r - a);
+  2D: r = a (1 + e cos 2t),    e = D,       f = -(3 sigma e / a) cos 2t n delta(r - a)
+(the curvature's n = 2 part times sigma; the constant part is balanced by the pressure), the
+delta smoothed by a Gaussian of width --width radii.  Unbounded, its interface speed at the
+pole is 12/105 f a / mu (3D) and f a / (6 mu) (2D): the Stokes rates of
+scripts/relaxing_drop_fit.py.  The Stokes field is interpolated (multilinear, periodic) to
+every SPH particle, and the radial velocities u_r = u . (x - c) / |x - c| of both are
+averaged over the same particles in bins of r / a and of the polar angle t from the drop's
+long axis (pole |cos t| > 0.9, mid 0.45-0.75, equator < 0.3; in 2D the same by |cos t|).
+Speeds are printed in units of the unbounded Stokes interface speed at the pole, so a
+Stokes drop at the pole's interface reads ~ -tau / tau_box.
+
+Also printed: the n = 2 projection of u_r over the interface shell |r / a - 1| < 0.15 (the
+least-squares amplitude of u_r = A P2(cos t), or A cos 2t), SPH over Stokes: the drop's
+relaxation rate against the box's Stokes rate, seen in the flow of one snapshot.
+
+    scripts/in-env python scripts/relaxing_drop_flow.py runs/relax/cube10/snap_00001.h5 [--grid 160] [--width 0.05] [--json F]
+"""
+import argparse
+import json
+import sys
+
+import h5py
+import numpy as np
+import yaml
+
+SECTORS = (("pole", 0.9, 1.01), ("mid", 0.45, 0.75), ("equator", 0.0, 0.3))
+R_EDGES = np.array([0.0, 0.4, 0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.7, 2.0])
+
+
+class SnapshotError(ValueError):
+    pass
+
+
+def mode_shape(dim, ct):
+    """The angular shape of the n = 2 mode: P2(cos t) in 3D, cos 2t in 2D."""
+    return 0.5 * (3 * ct * ct - 1) if dim == 3 else 2 * ct * ct - 1
+
+
+def stokes_grid(dim, L, M, a, f0, width, mu, with_force=False):
+    """The periodic Stokes velocity on an M^dim grid of the box [0, L)^dim, the drop at the centre
+    L / 2 with its long axis along x: returns (u with shape (dim, M, ..., M), grid spacing)
+    [, and the force density on the grid, same shape]."""
+    dxg = L / M
+    x1 = (np.arange(M) - M // 2) * dxg  # the centre L / 2 is a grid node
+    X = np.meshgrid(*([x1] * dim), indexing="ij")
+    r = np.sqrt(sum(c * c for c in X))
+    rs = np.where(r > 0, r, 1.0)
+    ct = X[0] / rs
+    shell = np.exp(-0.5 * ((r - a) / width) ** 2) / (np.sqrt(2 * np.pi) * width)
+    amp = f0 * mode_shape(dim, ct) * shell
+    F = [np.where(r > 0, amp * c / rs, 0.0) for c in X]
+    k1 = 2 * np.pi * np.fft.fftfreq(M, d=dxg)
+    K = np.meshgrid(*([k1] * dim), indexing="ij")
+    k2 = sum(k * k for k in K)
+    k2[(0,) * dim] = 1.0
+    Fk = [np.fft.fftn(f) for f in F]
+    kf = sum(k * f for k, f in zip(K, Fk)) / k2
+    u = []
+    for k, f in zip(K, Fk):
+        uk = (f - k * kf) / (mu * k2)
+        uk[(0,) * dim] = 0.0
+        u.append(np.fft.ifftn(uk).real)
+    if with_force:
+        return np.array(u), dxg, np.array(F)
+    return np.array(u), dxg
+
+
+def interpolate(u, dxg, rel):
+    """Multilinear periodic interpolation of the grid field u (dim, M, ...) at offsets rel (n, dim)
+    from the drop centre (grid node M // 2)."""
+    dim, M = u.shape[0], u.shape[1]
+    s = rel / dxg + M // 2
+    i0 = np.floor(s).astype(int)
+    fr = s - i0
+    out = np.zeros((rel.shape[0], dim))
+    for corner in range(2 ** dim):
+        bits = [(corner >> d) & 1 for d in range(dim)]
+        w = np.ones(rel.shape[0])
+        idx = []
+        for d, b in enumerate(bits):
+            w *= fr[:, d] if b else 1 - fr[:, d]
+            idx.append((i0[:, d] + b) % M)
+        out += w[:, None] * u[(slice(None),) + tuple(idx)].T
+    return out
+
+
+def read_snapshot(path):
+    with h5py.File(path, "r") as f:
+        cfg = yaml.safe_load(f.attrs["config"])
+        x = f["x"][...]
+        v = f["v"][...]
+        phase = f["phase"][...]
+        kind = f["kind"][...] if "kind" in f else np.zeros(len(x), dtype=np.int8)
+        t = float(f.attrs.get("time", 0.0))
+    dim = int(cfg.get("dim", 3))
+    dom = cfg["domain"]
+    lo, hi = np.array(dom["lo"], float), np.array(dom["hi"], float)
+    if not all(dom.get("periodic", [False] * dim)) or not np.allclose(hi - lo, hi[0] - lo[0]):
+        raise SnapshotError(f"{path}: a fully periodic square or cube is expected "
+                            "(scripts/relaxing_drop2d.yaml, scripts/relaxing_drop_cube.yaml)")
+    mus = {k: float(p["mu"]) for k, p in cfg["phases"].items()}
+    liquid = cfg["interface"]["liquid"]
+    drop_index = list(cfg["phases"]).index(liquid)
+    mu_d = mus.pop(liquid)
+    mu_m = list(mus.values())[0]
+    if abs(mu_d / mu_m - 1.0) > 1e-12:
+        raise SnapshotError(f"{path}: viscosity ratio {mu_d / mu_m:g}; the comparison's Stokes flow "
+                            "needs lam = 1 (one uniform fluid)")
+    fluid = kind == 0
+    return dict(cfg=cfg, dim=dim, t=t, L=float(hi[0] - lo[0]), lo=lo, x=x[fluid, :dim],
+                v=v[fluid, :dim], drop=phase[fluid] == drop_index, mu=mu_m,
+                sigma=float(cfg["interface"]["sigma"]), dx=float(cfg["resolution"]["dx"]))
+
+
+def drop_shape(x, dim, dx):
+    """Centre, long axis, equivalent radius and D of the drop particles (equal volumes dx^dim)."""
+    c = x.mean(axis=0)
+    r = x - c
+    S = r.T @ r / len(x)
+    ev, evec = np.linalg.eigh(S)
+    e1 = evec[:, -1]
+    # uniform ellipse / ellipsoid: the second moment along a semi-axis A is A^2 / (dim + 2)
+    A = np.sqrt((dim + 2) * ev[-1])
+    B = np.sqrt((dim + 2) * ev[:-1].mean())
+    V = len(x) * dx ** dim
+    a = np.sqrt(V / np.pi) if dim == 2 else (3 * V / (4 * np.pi)) ** (1 / 3)
+    return c, e1, a, (A - B) / (A + B)
+
+
+def compare(snap, grid=None, width=0.05):
+    dim, L = snap["dim"], snap["L"]
+    grid = grid or (160 if dim == 3 else 512)
+    c, e1, a, D = drop_shape(snap["x"][snap["drop"]], dim, snap["dx"])
+    eps = 4 * D / 3 if dim == 3 else D
+    f0 = -(4.0 if dim == 3 else 3.0) * snap["sigma"] * eps / a
+    u_unb = abs((12.0 / 105.0 if dim == 3 else 1.0 / 6.0) * f0 * a / snap["mu"])
+    # rotate the particles so the long axis is x (the grid's Stokes drop is along x)
+    R = _frame(e1, dim)
+    rel = snap["x"] - c
+    rel -= L * np.round(rel / L)
+    rel = rel @ R.T
+    vel = (snap["v"] - snap["v"].mean(axis=0)) @ R.T
+    u, dxg = stokes_grid(dim, L, grid, a, f0, width * a, snap["mu"])
+    if width * a < 1.5 * dxg:
+        print(f"relaxing_drop_flow: note: the width {width:g} a is under 1.5 grid spacings "
+              f"({dxg / a:.3g} a): the shell is under-resolved", file=sys.stderr)
+    us = interpolate(u, dxg, rel)
+    r = np.linalg.norm(rel, axis=1)
+    rs = np.where(r > 0, r, 1.0)
+    ur_sph = (vel * rel).sum(axis=1) / rs / u_unb
+    ur_st = (us * rel).sum(axis=1) / rs / u_unb
+    act = abs(rel[:, 0]) / rs
+    rows = []
+    for lo_r, hi_r in zip(R_EDGES[:-1], R_EDGES[1:]):
+        row = dict(r0=float(lo_r), r1=float(hi_r))
+        inr = (r / a >= lo_r) & (r / a < hi_r)
+        for name, c0, c1 in SECTORS:
+            m = inr & (act >= c0) & (act < c1)
+            row[name] = None if m.sum() == 0 else dict(
+                n=int(m.sum()), sph=float(ur_sph[m].mean()), stokes=float(ur_st[m].mean()))
+        rows.append(row)
+    shell = abs(r / a - 1) < 0.15
+    P = mode_shape(dim, act[shell] * np.sign(rel[shell, 0]))
+    A_sph = float((P * ur_sph[shell]).sum() / (P * P).sum())
+    A_st = float((P * ur_st[shell]).sum() / (P * P).sum())
+    return dict(t=snap["t"], dim=dim, L_over_a=L / a, a=float(a), D=float(D), grid=grid,
+                width=width, u_unbounded=float(u_unb), rows=rows,
+                mode2=dict(sph=A_sph, stokes=A_st, ratio=A_sph / A_st))
+
+
+def particle_forces(path):
+    """The SPH forces m_i a_i on every fluid particle of the snapshot, from psph's own solver:
+    the run's config rebuilt, the snapshot's positions and velocities put in (by gid), the
+    accelerations evaluated three times: with sigma, with 2 sigma, and with sigma at rest.
+    The CSF forms are linear in sigma and the viscous force in v (the pressure depends on
+    neither), so the differences part the force into its capillary, pressure and viscous
+    pieces.  Returns a dict of the three (n, dim) arrays, in the snapshot's fluid order."""
+    import copy
+
+    from psph.config import validate
+    from psph.parallel.comm import serial
+    from psph.simulation import Simulation
+
+    with h5py.File(path, "r") as f:
+        cfg = yaml.safe_load(f.attrs["config"])
+        gid, x, v, kind = f["gid"][...], f["x"][...], f["v"][...], f["kind"][...]
+    if cfg["interface"]["model"] != "csf":
+        raise SnapshotError(f"{path}: --drive needs a csf run (the diffuse force is not linear in sigma)")
+    cfg["output"] = {**cfg.get("output", {}), "dir": None}
+    fluid = kind == 0
+    gid, x, v = gid[fluid], x[fluid], v[fluid]
+    order = np.argsort(gid)
+    out = []
+    for scale, moving in ((1.0, True), (2.0, True), (1.0, False)):
+        c = copy.deepcopy(cfg)
+        c["interface"]["sigma"] = float(c["interface"]["sigma"]) * scale
+        sim = Simulation(validate(c), serial())
+        P = sim.P
+        dim = sim.model.dim
+        pg = P.real("gid")
+        if not np.array_equal(np.sort(pg[P.real("kind") == 0]), gid[order]):
+            raise SnapshotError(f"{path}: the config's particles are not the snapshot's (gids differ)")
+        where = np.searchsorted(gid[order], pg)
+        P.real("x")[:] = x[order][where][:, :dim]
+        P.real("v")[:] = v[order][where][:, :dim] if moving else 0.0
+        sim._begin_step()
+        a = np.zeros((P.n_real, dim))
+        sim.solver.evaluate(P, a, np.zeros(P.n_real), None)
+        F = P.real("m")[:, None] * a
+        back = np.argsort(pg)[np.searchsorted(np.sort(pg), gid)]
+        out.append(F[back])
+    F1, F2, F0 = out
+    cap = F2 - F1
+    return dict(capillary=cap, pressure=F0 - cap, viscous=F1 - F0)
+
+
+def drive(snap, forces, grid=None, width=0.05):
+    """The rate of the drop's moment Q = sum_drop V q(x), q = x^2 - (y^2 + z^2) / 2 (2D x^2 - y^2)
+    in the drop's frame, parted by the reciprocal theorem.  Let w be the periodic Stokes flow of
+    the surface force q n delta(r - a) (the grid's n = 2 flow scaled to f0 = a^2).  For any
+    divergence-free u, int mu lap(u) . w = -int u . q n delta = -dQ/dt, so the momentum balance
+    tested with w reads dQ/dt = P_cap + P_p - P_inertia, P_X = sum_i F_X,i . w(x_i) (the
+    pressure's P_p is 0 for an incompressible fluid).  Printed, each against the sharp
+    force's Stokes rate P_sharp = int f_sharp . w (= -Q / tau_box):
+      drive = P_cap / P_sharp      the SPH capillary force against the sharp one (its
+                                   amplitude and its spread across the interface);
+      pressure = P_p / P_sharp, inertia = (P_cap + P_p + P_visc) / P_sharp (sum_i m_i a_i . w);
+      viscous = rate / (-P_visc)   the SPH viscous force's dissipation against the exact
+                                   operator's for the run's own velocity (1: exact; > 1: the
+                                   SPH fluid moves faster than its viscous force says);
+    rate / P_sharp = (drive + pressure - inertia) x viscous, the drop's tau_box / tau."""
+    dim, L = snap["dim"], snap["L"]
+    grid = grid or (160 if dim == 3 else 512)
+    c, e1, a, D = drop_shape(snap["x"][snap["drop"]], dim, snap["dx"])
+    R = _frame(e1, dim)
+    rel = snap["x"] - c
+    rel -= L * np.round(rel / L)
+    rel = rel @ R.T
+    vel = (snap["v"] - snap["v"].mean(axis=0)) @ R.T
+    d = snap["drop"]
+    q = rel[:, 0] ** 2 - ((rel[:, 1] ** 2 + rel[:, 2] ** 2) / 2 if dim == 3 else rel[:, 1] ** 2)
+    Q = float(q[d].sum()) * snap["dx"] ** dim
+    # the amplitude from Q itself (Q = 4 pi a^5 e / 5 in 3D, pi a^4 e in 2D, to first order),
+    # so that the sharp force's Stokes rate is -Q / tau_box: D's e = 4 D / 3 differs from it by
+    # the shape's second order (~6 % at D = 0.08)
+    eps = 5 * Q / (4 * np.pi * a ** 5) if dim == 3 else Q / (np.pi * a ** 4)
+    f0 = -(4.0 if dim == 3 else 3.0) * snap["sigma"] * eps / a
+    w, dxg, fw = stokes_grid(dim, L, grid, a, a * a, width * a, snap["mu"], with_force=True)
+    # the sharp force is f0 / a^2 times the one that drives w
+    sharp = float((fw * w).sum()) * dxg ** dim * f0 / (a * a)
+    wx = interpolate(w, dxg, rel)
+    P = {k: float(((F @ R.T) * wx).sum()) for k, F in forces.items()}
+    gq = rel.copy()
+    gq[:, 0] *= 2.0
+    gq[:, 1:] *= -1.0 if dim == 3 else -2.0
+    rate = float((gq[d] * vel[d]).sum()) * snap["dx"] ** dim
+    cap, pre, vis = P["capillary"], P["pressure"], P["viscous"]
+    return dict(Q=Q, eps_Q=eps, rate=rate, sharp_stokes_rate=sharp, rate_over_stokes=rate / sharp,
+                drive=cap / sharp, pressure=pre / sharp, inertia=(cap + pre + vis) / sharp,
+                viscous=rate / -vis if vis != 0.0 else float("nan"),  # (nan at rest)
+                net_force=float(np.abs(forces["capillary"].sum(axis=0)).max()
+                                / np.abs(forces["capillary"]).sum(axis=1).max()))
+
+
+def _frame(e1, dim):
+    if dim == 3:
+        v = np.eye(3)[np.argmin(abs(e1))]
+        e2 = v - (v @ e1) * e1
+        e2 /= np.linalg.norm(e2)
+        return np.array([e1, e2, np.cross(e1, e2)])
+    return np.array([e1, [-e1[1], e1[0]]])
+
+
+def report(res, path):
+    print(f"{path}: t = {res['t']:.4f}, {res['dim']}D box of side {res['L_over_a']:.3f} a, "
+          f"D = {res['D']:.5f}; u_r in units of the unbounded Stokes pole speed {res['u_unbounded']:.4g} "
+          f"(Stokes force smoothed by {res['width']:g} a on a {res['grid']}^{res['dim']} grid)")
+    print("  r/a        " + "".join(f"{n:>26s}" for n, _, _ in SECTORS))
+    print("             " + "".join(f"{'SPH':>9s}{'Stokes':>9s}{'n':>8s}" for _ in SECTORS))
+    for row in res["rows"]:
+        cells = []
+        for name, _, _ in SECTORS:
+            c = row[name]
+            cells.append(" " * 26 if c is None else f"{c['sph']:9.3f}{c['stokes']:9.3f}{c['n']:8d}")
+        print(f"  {row['r0']:.1f}-{row['r1']:.1f}    " + "".join(cells))
+    m = res["mode2"]
+    print(f"  n = 2 part of u_r on the shell |r/a - 1| < 0.15: SPH {m['sph']:.4f}, Stokes {m['stokes']:.4f}, "
+          f"ratio {m['ratio']:.3f}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("snapshots", nargs="+")
+    ap.add_argument("--grid", type=int, default=None, help="FFT grid points per side (default 160 in 3D, 512 in 2D)")
+    ap.add_argument("--width", type=float, default=0.05, help="the Stokes force's Gaussian width, in radii")
+    ap.add_argument("--drive", action="store_true",
+                    help="also split the rate into the SPH force's drive and the fluid's response "
+                         "(evaluates psph's capillary force on the snapshot; csf runs)")
+    ap.add_argument("--json")
+    args = ap.parse_args(argv)
+    if (args.grid is not None and args.grid < 16) or args.width <= 0:
+        ap.error("--grid must be >= 16 and --width > 0")
+    out = {}
+    for path in args.snapshots:
+        try:
+            snap = read_snapshot(path)
+        except (SnapshotError, OSError, KeyError) as e:
+            print(f"relaxing_drop_flow: {e}", file=sys.stderr)
+            return 2
+        res = compare(snap, args.grid, args.width)
+        report(res, path)
+        if args.drive:
+            try:
+                dr = drive(snap, particle_forces(path), args.grid, args.width)
+            except SnapshotError as e:
+                print(f"relaxing_drop_flow: {e}", file=sys.stderr)
+                return 2
+            print(f"  moment rate / box Stokes rate {dr['rate_over_stokes']:.3f} = (drive {dr['drive']:.3f} "
+                  f"+ pressure {dr['pressure']:+.3f} - inertia {dr['inertia']:+.3f}) x viscous {dr['viscous']:.3f}; "
+                  f"net capillary force {dr['net_force']:.1e} of the largest")
+            res["drive"] = dr
+        out[path] = res
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(out, fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

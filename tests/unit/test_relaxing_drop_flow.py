@@ -1,0 +1,100 @@
+"""scripts/relaxing_drop_flow.py: its FFT Stokes flow of a drop's n = 2 capillary force in a
+periodic box agrees with the independent Fourier sum of scripts/periodic_stokes_mode2.py (the
+analytic transform of the shell), and its comparison of a snapshot reads the drop's shape,
+axis and flow back."""
+import importlib.util
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+flow = _load("relaxing_drop_flow")
+fsum = _load("periodic_stokes_mode2")
+
+
+def _pole_speed(dim, L, M, widths):
+    """The grid solution's interface speed at the pole over the unbounded one, Richardson to w -> 0."""
+    vals = []
+    for w in widths:
+        u, dxg = flow.stokes_grid(dim, L, M, 1.0, 1.0, w, 1.0)
+        rel = np.zeros((1, dim))
+        rel[0, 0] = 1.0
+        vals.append(flow.interpolate(u, dxg, rel)[0, 0] / (12 / 105 if dim == 3 else 1 / 6))
+    (w1, w2), (v1, v2) = widths[-2:], vals[-2:]
+    return v2 + (v2 - v1) * w2 ** 2 / (w1 ** 2 - w2 ** 2)
+
+
+@pytest.mark.parametrize("dim,L,M,widths", [(2, 8.0, 512, (0.1, 0.05)), (3, 4.0, 128, (0.07, 0.05))])
+def test_grid_stokes_flow_matches_the_fourier_sum(dim, L, M, widths):
+    # two ways of smoothing the shell (radially here, by a dim-D Gaussian there): the same limit
+    grid = _pole_speed(dim, L, M, widths)
+    ref = fsum.extrapolated(dim, L, [0.04, 0.02])[0]
+    assert abs(grid / ref - 1) < 2e-3, (grid, ref)
+
+
+def _snapshot(path, half_speed=0.5):
+    # a 2D periodic square with an ellipse along y (D = 0.1) and the box's Stokes flow of it,
+    # rotated onto y and scaled by half_speed, as the particles' velocity
+    L, dx, A, B, sigma = 8.0, 0.1, 1.1, 0.9, 10.0
+    g = (np.arange(int(L / dx)) + 0.5) * dx
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    x = np.column_stack([X.ravel(), Y.ravel()])
+    rel = x - L / 2
+    drop = (rel[:, 0] / B) ** 2 + (rel[:, 1] / A) ** 2 < 1
+    a = np.sqrt(drop.sum() * dx * dx / np.pi)
+    c, e1, _, D = flow.drop_shape(x[drop], 2, dx)
+    u, dxg = flow.stokes_grid(2, L, 256, a, -3 * sigma * D / a, 0.05 * a, 1.0)
+    rc = x - c
+    rot = np.column_stack([rc[:, 1], -rc[:, 0]])   # the frame whose x is the long axis y
+    us = flow.interpolate(u, dxg, rot)
+    v = half_speed * np.column_stack([-us[:, 1], us[:, 0]])
+    cfg = {"dim": 2, "domain": {"lo": [0.0, 0.0], "hi": [L, L], "periodic": [True, True]},
+           "resolution": {"dx": dx}, "phases": {"matrix": {"mu": 1.0}, "drop": {"mu": 1.0}},
+           "interface": {"sigma": sigma, "liquid": "drop"}}
+    with h5py.File(path, "w") as f:
+        f["x"] = np.column_stack([x, np.zeros(len(x))])
+        f["v"] = np.column_stack([v, np.zeros(len(x))])
+        f["phase"] = drop.astype(np.int8)
+        f["kind"] = np.zeros(len(x), np.int8)
+        f.attrs["config"] = yaml.safe_dump(cfg, sort_keys=False)
+        f.attrs["time"] = 0.5
+    return D, e1
+
+
+def test_snapshot_comparison_reads_the_drop_and_its_flow(tmp_path):
+    p = tmp_path / "snap.h5"
+    D, e1 = _snapshot(p)
+    assert abs(abs(e1[1]) - 1) < 1e-6 and 0.09 < D < 0.11
+    res = flow.compare(flow.read_snapshot(p), grid=256, width=0.05)
+    assert abs(res["D"] - D) < 1e-12
+    assert abs(res["mode2"]["ratio"] - 0.5) < 0.01
+    pole = [r["pole"] for r in res["rows"] if r["r0"] == 0.9][0]
+    assert pole["stokes"] < 0 and abs(pole["sph"] / pole["stokes"] - 0.5) < 0.02
+
+
+def test_refuses_a_viscosity_ratio_and_a_walled_box(tmp_path):
+    p = tmp_path / "snap.h5"
+    _snapshot(p)
+    with h5py.File(p, "a") as f:
+        cfg = yaml.safe_load(f.attrs["config"])
+        cfg["phases"]["drop"]["mu"] = 2.0
+        f.attrs["config"] = yaml.safe_dump(cfg, sort_keys=False)
+    assert flow.main([str(p)]) == 2
+    with h5py.File(p, "a") as f:
+        cfg["phases"]["drop"]["mu"] = 1.0
+        cfg["domain"]["periodic"] = [True, False]
+        f.attrs["config"] = yaml.safe_dump(cfg, sort_keys=False)
+    with pytest.raises(flow.SnapshotError, match="periodic"):
+        flow.read_snapshot(p)
