@@ -223,6 +223,25 @@ def particle_forces(path):
     return dict(capillary=cap, pressure=F0 - cap, viscous=F1 - F0)
 
 
+def moment(snap):
+    """The drop's frame and moment: (a, rotation R onto the long axis, particle offsets from the
+    centre in that frame, Q = sum_drop V q, its rate sum_drop V grad q . v)."""
+    dim, L = snap["dim"], snap["L"]
+    c, e1, a, _ = drop_shape(snap["x"][snap["drop"]], dim, snap["dx"])
+    R = _frame(e1, dim)
+    rel = snap["x"] - c
+    rel -= L * np.round(rel / L)
+    rel = rel @ R.T
+    vel = (snap["v"] - snap["v"].mean(axis=0)) @ R.T
+    d = snap["drop"]
+    q = rel[:, 0] ** 2 - ((rel[:, 1] ** 2 + rel[:, 2] ** 2) / 2 if dim == 3 else rel[:, 1] ** 2)
+    gq = rel.copy()
+    gq[:, 0] *= 2.0
+    gq[:, 1:] *= -1.0 if dim == 3 else -2.0
+    V = snap["dx"] ** dim
+    return a, R, rel, float(q[d].sum()) * V, float((gq[d] * vel[d]).sum()) * V
+
+
 def drive(snap, forces, grid=None, width=0.05):
     """The rate of the drop's moment Q = sum_drop V q(x), q = x^2 - (y^2 + z^2) / 2 (2D x^2 - y^2)
     in the drop's frame, parted by the reciprocal theorem.  Let w be the periodic Stokes flow of
@@ -240,15 +259,7 @@ def drive(snap, forces, grid=None, width=0.05):
     rate / P_sharp = (drive + pressure - inertia) x viscous, the drop's tau_box / tau."""
     dim, L = snap["dim"], snap["L"]
     grid = grid or (160 if dim == 3 else 512)
-    c, e1, a, D = drop_shape(snap["x"][snap["drop"]], dim, snap["dx"])
-    R = _frame(e1, dim)
-    rel = snap["x"] - c
-    rel -= L * np.round(rel / L)
-    rel = rel @ R.T
-    vel = (snap["v"] - snap["v"].mean(axis=0)) @ R.T
-    d = snap["drop"]
-    q = rel[:, 0] ** 2 - ((rel[:, 1] ** 2 + rel[:, 2] ** 2) / 2 if dim == 3 else rel[:, 1] ** 2)
-    Q = float(q[d].sum()) * snap["dx"] ** dim
+    a, R, rel, Q, rate = moment(snap)
     # the amplitude from Q itself (Q = 4 pi a^5 e / 5 in 3D, pi a^4 e in 2D, to first order),
     # so that the sharp force's Stokes rate is -Q / tau_box: D's e = 4 D / 3 differs from it by
     # the shape's second order (~6 % at D = 0.08)
@@ -259,10 +270,6 @@ def drive(snap, forces, grid=None, width=0.05):
     sharp = float((fw * w).sum()) * dxg ** dim * f0 / (a * a)
     wx = interpolate(w, dxg, rel)
     P = {k: float(((F @ R.T) * wx).sum()) for k, F in forces.items()}
-    gq = rel.copy()
-    gq[:, 0] *= 2.0
-    gq[:, 1:] *= -1.0 if dim == 3 else -2.0
-    rate = float((gq[d] * vel[d]).sum()) * snap["dx"] ** dim
     cap, pre, vis = P["capillary"], P["pressure"], P["viscous"]
     return dict(Q=Q, eps_Q=eps, rate=rate, sharp_stokes_rate=sharp, rate_over_stokes=rate / sharp,
                 drive=cap / sharp, pressure=pre / sharp, inertia=(cap + pre + vis) / sharp,

@@ -98,3 +98,44 @@ def test_refuses_a_viscosity_ratio_and_a_walled_box(tmp_path):
         f.attrs["config"] = yaml.safe_dump(cfg, sort_keys=False)
     with pytest.raises(flow.SnapshotError, match="periodic"):
         flow.read_snapshot(p)
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    """scripts/relaxing_drop2d.yaml at N = 8 for a few steps, snapshots ~4 steps apart."""
+    import subprocess
+    import sys
+
+    out = tmp_path_factory.mktemp("relax2d") / "run"
+    subprocess.run([sys.executable, "-m", "psph", str(ROOT / "scripts" / "relaxing_drop2d.yaml"),
+                    "--set", "params.N=8", "--set", "time.end=0.005", "--set", "output.snapshot_every=0.001",
+                    "--out", str(out)], check=True, capture_output=True, cwd=ROOT)
+    snaps = sorted(out.glob("snap_*.h5"))
+    assert len(snaps) >= 5
+    return snaps
+
+
+def test_moment_rate_is_the_moment_s_change(short_run):
+    # the velocities' rate of Q against Q's change between two snapshots (trapezoidal)
+    s1, s2 = (flow.read_snapshot(p) for p in short_run[3:5])
+    _, _, _, Q1, r1 = flow.moment(s1)
+    _, _, _, Q2, r2 = flow.moment(s2)
+    assert r1 < 0 and r2 < 0
+    assert abs((Q2 - Q1) / (s2["t"] - s1["t"]) / (0.5 * (r1 + r2)) - 1) < 0.05
+
+
+def test_force_split_on_the_lattice_drop(short_run):
+    # at rest on the perfect lattice: no viscous force, a pressure without power on the mode,
+    # a capillary force that conserves momentum and drives the mode at a fraction of the sharp
+    # force's rate (its stiffness and its spread over the kernel)
+    snap = flow.read_snapshot(short_run[0])
+    forces = flow.particle_forces(short_run[0])
+    assert np.abs(forces["viscous"]).max() == 0.0
+    assert forces["capillary"].shape == snap["x"].shape
+    dr = flow.drive(snap, forces, grid=256)
+    assert dr["net_force"] < 1e-10
+    assert abs(dr["pressure"]) < 0.02
+    assert 0.4 < dr["drive"] < 1.0
+    moving = flow.drive(flow.read_snapshot(short_run[-1]), flow.particle_forces(short_run[-1]), grid=256)
+    assert moving["rate"] < 0 and np.isfinite(moving["viscous"])
+    assert abs(moving["drive"] / dr["drive"] - 1) < 0.05  # a few steps move the force little
