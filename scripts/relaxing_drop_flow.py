@@ -22,7 +22,7 @@ Also printed: the n = 2 projection of u_r over the interface shell |r / a - 1| <
 least-squares amplitude of u_r = A P2(cos t), or A cos 2t), SPH over Stokes: the drop's
 relaxation rate against the box's Stokes rate, seen in the flow of one snapshot.
 
-    scripts/in-env python scripts/relaxing_drop_flow.py runs/relax/cube10/snap_00001.h5 [--grid 160] [--width 0.05] [--json F]
+    scripts/in-env python scripts/relaxing_drop_flow.py runs/relax/cube10/snap_00001.h5 [--grid 192] [--width 0.025] [--json F]
 """
 import argparse
 import json
@@ -58,6 +58,16 @@ def stokes_grid(dim, L, M, a, f0, width, mu, with_force=False):
     shell = np.exp(-0.5 * ((r - a) / width) ** 2) / (np.sqrt(2 * np.pi) * width)
     amp = f0 * mode_shape(dim, ct) * shell
     F = [np.where(r > 0, amp * c / rs, 0.0) for c in X]
+    u = stokes_solve(np.array(F), dxg, mu)
+    if with_force:
+        return u, dxg, np.array(F)
+    return u, dxg
+
+
+def stokes_solve(F, dxg, mu):
+    """The periodic Stokes velocity of the force density F (dim, M, ..., M) on the grid of
+    spacing dxg: u_k = (I - k k / k^2) F_k / (mu k^2), the mean flow zero."""
+    dim, M = F.shape[0], F.shape[1]
     k1 = 2 * np.pi * np.fft.fftfreq(M, d=dxg)
     K = np.meshgrid(*([k1] * dim), indexing="ij")
     k2 = sum(k * k for k in K)
@@ -69,9 +79,49 @@ def stokes_grid(dim, L, M, a, f0, width, mu, with_force=False):
         uk = (f - k * kf) / (mu * k2)
         uk[(0,) * dim] = 0.0
         u.append(np.fft.ifftn(uk).real)
-    if with_force:
-        return np.array(u), dxg, np.array(F)
-    return np.array(u), dxg
+    return np.array(u)
+
+
+def moment_test_field(dim, L, M, A, B, width, mu):
+    """w, the periodic Stokes flow of the body force grad(q) chi on the drop (the spheroid or
+    ellipse of semi-axes A along x and B, at the grid's centre node, its indicator chi smoothed
+    by a tanh of width `width`); the projection removes grad(q chi), so w is the flow of the
+    surface force q n delta on the drop's own surface: by the reciprocal theorem
+    dQ/dt = int f . w for any force f on a Stokes fluid (drive's docstring)."""
+    dxg = L / M
+    x1 = (np.arange(M) - M // 2) * dxg
+    X = np.meshgrid(*([x1] * dim), indexing="ij")
+    ax = [A] + [B] * (dim - 1)
+    Fimp = 1.0 - sum((c / s_) ** 2 for c, s_ in zip(X, ax))
+    grad = 2.0 * np.sqrt(sum(c * c / s_ ** 4 for c, s_ in zip(X, ax)))
+    chi = 0.5 * (1.0 + np.tanh(Fimp / np.maximum(grad, 1e-12) / width))
+    gq = [2.0 * X[0] * chi] + [(-1.0 if dim == 3 else -2.0) * c * chi for c in X[1:]]
+    return stokes_solve(np.array(gq), dxg, mu), dxg
+
+
+def sharp_rate(dim, A, B, w, dxg, sigma, n=4000):
+    """int f . w over the drop's surface for the sharp capillary force f = -sigma (kappa - mean)
+    n delta of the spheroid / ellipse (A along x): the sharp interface's Stokes rate of Q for
+    this very shape, to all orders in the deformation (the mean curvature's constant part has
+    no power against the divergence-free w; taking it out leaves the quadrature's error out)."""
+    t = (np.arange(n) + 0.5) * (np.pi if dim == 3 else 2 * np.pi) / n
+    dt = t[1] - t[0]
+    x, y = A * np.cos(t), B * np.sin(t)
+    dsd = np.sqrt((A * np.sin(t)) ** 2 + (B * np.cos(t)) ** 2)
+    nx, ny = B * np.cos(t) / dsd, A * np.sin(t) / dsd
+    k1 = A * B / dsd ** 3
+    if dim == 3:
+        kap = k1 + A / (B * dsd)  # meridional + azimuthal curvature (y > 0 is the radius)
+        dA = 2 * np.pi * y * dsd * dt
+        pts = np.column_stack([x, y, np.zeros_like(x)])
+    else:
+        kap = k1
+        dA = dsd * dt
+        pts = np.column_stack([x, y])
+    wv = interpolate(w, dxg, pts)
+    wn = wv[:, 0] * nx + wv[:, 1] * ny
+    kbar = float((kap * dA).sum() / dA.sum())
+    return float((-sigma * (kap - kbar) * wn * dA).sum())
 
 
 def interpolate(u, dxg, rel):
@@ -136,9 +186,9 @@ def drop_shape(x, dim, dx):
     return c, e1, a, (A - B) / (A + B)
 
 
-def compare(snap, grid=None, width=0.05):
+def compare(snap, grid=None, width=0.025):
     dim, L = snap["dim"], snap["L"]
-    grid = grid or (160 if dim == 3 else 512)
+    grid = grid or (192 if dim == 3 else 1024)
     c, e1, a, D = drop_shape(snap["x"][snap["drop"]], dim, snap["dx"])
     eps = 4 * D / 3 if dim == 3 else D
     f0 = -(4.0 if dim == 3 else 3.0) * snap["sigma"] * eps / a
@@ -242,14 +292,16 @@ def moment(snap):
     return a, R, rel, float(q[d].sum()) * V, float((gq[d] * vel[d]).sum()) * V
 
 
-def drive(snap, forces, grid=None, width=0.05):
+def drive(snap, forces, grid=None, width=0.025):
     """The rate of the drop's moment Q = sum_drop V q(x), q = x^2 - (y^2 + z^2) / 2 (2D x^2 - y^2)
     in the drop's frame, parted by the reciprocal theorem.  Let w be the periodic Stokes flow of
-    the surface force q n delta(r - a) (the grid's n = 2 flow scaled to f0 = a^2).  For any
-    divergence-free u, int mu lap(u) . w = -int u . q n delta = -dQ/dt, so the momentum balance
-    tested with w reads dQ/dt = P_cap + P_p - P_inertia, P_X = sum_i F_X,i . w(x_i) (the
-    pressure's P_p is 0 for an incompressible fluid).  Printed, each against the sharp
-    force's Stokes rate P_sharp = int f_sharp . w (= -Q / tau_box):
+    the surface force q n delta on the drop's surface (the spheroid / ellipse of its second
+    moments; moment_test_field).  For any divergence-free u, int mu lap(u) . w =
+    -int u . q n delta = -dQ/dt, so the momentum balance tested with w reads
+    dQ/dt = P_cap + P_p - P_inertia, P_X = sum_i F_X,i . w(x_i) (the pressure's P_p is 0 for an
+    incompressible fluid).  Printed, each against the sharp
+    force's Stokes rate P_sharp = int f_sharp . w for the same shape (sharp_rate; -Q / tau_box
+    as D -> 0, sharp_over_linear the ratio at the drop's D):
       drive = P_cap / P_sharp      the SPH capillary force against the sharp one (its
                                    amplitude and its spread across the interface);
       pressure = P_p / P_sharp, inertia = (P_cap + P_p + P_visc) / P_sharp (sum_i m_i a_i . w);
@@ -258,20 +310,26 @@ def drive(snap, forces, grid=None, width=0.05):
                                    SPH fluid moves faster than its viscous force says);
     rate / P_sharp = (drive + pressure - inertia) x viscous, the drop's tau_box / tau."""
     dim, L = snap["dim"], snap["L"]
-    grid = grid or (160 if dim == 3 else 512)
+    grid = grid or (192 if dim == 3 else 1024)
     a, R, rel, Q, rate = moment(snap)
-    # the amplitude from Q itself (Q = 4 pi a^5 e / 5 in 3D, pi a^4 e in 2D, to first order),
-    # so that the sharp force's Stokes rate is -Q / tau_box: D's e = 4 D / 3 differs from it by
-    # the shape's second order (~6 % at D = 0.08)
+    # the drop as the spheroid of its second moments, scaled to its volume
+    d = snap["drop"]
+    ev = np.sort(np.linalg.eigvalsh((rel[d].T @ rel[d]) / d.sum()))
+    A, B = np.sqrt((dim + 2) * ev[-1]), np.sqrt((dim + 2) * ev[:-1].mean())
+    s_ = (a ** dim / (A * B ** (dim - 1))) ** (1.0 / dim)
+    A, B = A * s_, B * s_
+    w, dxg = moment_test_field(dim, L, grid, A, B, width * a, snap["mu"])
+    sharp = sharp_rate(dim, A, B, w, dxg, snap["sigma"])
+    # the linear theory's rate (-Q / tau_box for the box's n = 2 flow on the sphere; the
+    # amplitude e from Q = 4 pi a^5 e / 5 in 3D, pi a^4 e in 2D): the limit of sharp as D -> 0
     eps = 5 * Q / (4 * np.pi * a ** 5) if dim == 3 else Q / (np.pi * a ** 4)
     f0 = -(4.0 if dim == 3 else 3.0) * snap["sigma"] * eps / a
-    w, dxg, fw = stokes_grid(dim, L, grid, a, a * a, width * a, snap["mu"], with_force=True)
-    # the sharp force is f0 / a^2 times the one that drives w
-    sharp = float((fw * w).sum()) * dxg ** dim * f0 / (a * a)
+    ws, _, fw = stokes_grid(dim, L, grid, a, a * a, width * a, snap["mu"], with_force=True)
+    linear = float((fw * ws).sum()) * dxg ** dim * f0 / (a * a)
     wx = interpolate(w, dxg, rel)
     P = {k: float(((F @ R.T) * wx).sum()) for k, F in forces.items()}
     cap, pre, vis = P["capillary"], P["pressure"], P["viscous"]
-    return dict(Q=Q, eps_Q=eps, rate=rate, sharp_stokes_rate=sharp, rate_over_stokes=rate / sharp,
+    return dict(Q=Q, A=float(A), B=float(B), sharp_over_linear=sharp / linear, rate=rate, sharp_stokes_rate=sharp, rate_over_stokes=rate / sharp,
                 drive=cap / sharp, pressure=pre / sharp, inertia=(cap + pre + vis) / sharp,
                 viscous=rate / -vis if vis != 0.0 else float("nan"),  # (nan at rest)
                 net_force=float(np.abs(forces["capillary"].sum(axis=0)).max()
@@ -307,8 +365,8 @@ def report(res, path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("snapshots", nargs="+")
-    ap.add_argument("--grid", type=int, default=None, help="FFT grid points per side (default 160 in 3D, 512 in 2D)")
-    ap.add_argument("--width", type=float, default=0.05, help="the Stokes force's Gaussian width, in radii")
+    ap.add_argument("--grid", type=int, default=None, help="FFT grid points per side (default 192 in 3D, 1024 in 2D)")
+    ap.add_argument("--width", type=float, default=0.025, help="the Stokes force's Gaussian width, in radii")
     ap.add_argument("--drive", action="store_true",
                     help="also split the rate into the SPH force's drive and the fluid's response "
                          "(evaluates psph's capillary force on the snapshot; csf runs)")
@@ -333,7 +391,8 @@ def main(argv=None):
                 return 2
             print(f"  moment rate / box Stokes rate {dr['rate_over_stokes']:.3f} = (drive {dr['drive']:.3f} "
                   f"+ pressure {dr['pressure']:+.3f} - inertia {dr['inertia']:+.3f}) x viscous {dr['viscous']:.3f}; "
-                  f"net capillary force {dr['net_force']:.1e} of the largest")
+                  f"net capillary force {dr['net_force']:.1e} of the largest; the sharp rate of this shape "
+                  f"{dr['sharp_over_linear']:.3f} x the linear -Q / tau_box")
             res["drive"] = dr
         out[path] = res
     if args.json:

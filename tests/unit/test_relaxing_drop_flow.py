@@ -139,3 +139,22 @@ def test_force_split_on_the_lattice_drop(short_run):
     moving = flow.drive(flow.read_snapshot(short_run[-1]), flow.particle_forces(short_run[-1]), grid=256)
     assert moving["rate"] < 0 and np.isfinite(moving["viscous"])
     assert abs(moving["drive"] / dr["drive"] - 1) < 0.05  # a few steps move the force little
+
+
+@pytest.mark.parametrize("dim,L,M", [(2, 8.0, 512), (3, 4.0, 128)])
+def test_sharp_rate_of_a_near_sphere_is_the_linear_one(dim, L, M):
+    # (the tanh-smoothed drop and the Gaussian shell differ at O(width^2): +1.2 % at 0.05 a,
+    # +0.3 % at 0.025 a)
+    # the shape's own test field and the sharp force's quadrature: -Q / tau_box as D -> 0
+    # (the n = 2 shell flow of stokes_grid, itself checked against the Fourier sum above)
+    A = 1.01
+    B = A ** (-1.0 / (dim - 1))
+    w, dxg = flow.moment_test_field(dim, L, M, A, B, 0.025, 1.0)
+    sharp = flow.sharp_rate(dim, A, B, w, dxg, 1.0)
+    V = np.pi * A * B if dim == 2 else 4 * np.pi / 3 * A * B * B
+    Q = V * (A * A - B * B) / 4 if dim == 2 else V * (A * A - B * B) / 5
+    eps = Q / np.pi if dim == 2 else 5 * Q / (4 * np.pi)
+    f0 = -(3.0 if dim == 2 else 4.0) * eps
+    ws, _, fw = flow.stokes_grid(dim, L, M, 1.0, 1.0, 0.025, 1.0, with_force=True)
+    linear = float((fw * ws).sum()) * dxg ** dim * f0
+    assert sharp < 0 and abs(sharp / linear - 1) < 0.006, (sharp, linear)
