@@ -99,25 +99,33 @@ def moment_test_field(dim, L, M, A, B, width, mu):
     return stokes_solve(np.array(gq), dxg, mu), dxg
 
 
-def sharp_rate(dim, A, B, w, dxg, sigma, n=4000):
-    """int f . w over the drop's surface for the sharp capillary force f = -sigma (kappa - mean)
-    n delta of the spheroid / ellipse (A along x): the sharp interface's Stokes rate of Q for
-    this very shape, to all orders in the deformation (the mean curvature's constant part has
-    no power against the divergence-free w; taking it out leaves the quadrature's error out)."""
+def _surface(dim, A, B, n=4000):
+    """Quadrature of the spheroid / ellipse surface (A along x): points (in the x-y plane; in 3D
+    y > 0 is the distance from the axis), outward normals, total curvature, area elements."""
     t = (np.arange(n) + 0.5) * (np.pi if dim == 3 else 2 * np.pi) / n
     dt = t[1] - t[0]
     x, y = A * np.cos(t), B * np.sin(t)
     dsd = np.sqrt((A * np.sin(t)) ** 2 + (B * np.cos(t)) ** 2)
-    nx, ny = B * np.cos(t) / dsd, A * np.sin(t) / dsd
+    nrm = np.column_stack([B * np.cos(t) / dsd, A * np.sin(t) / dsd])
     k1 = A * B / dsd ** 3
     if dim == 3:
-        kap = k1 + A / (B * dsd)  # meridional + azimuthal curvature (y > 0 is the radius)
+        kap = k1 + A / (B * dsd)  # meridional + azimuthal curvature
         dA = 2 * np.pi * y * dsd * dt
         pts = np.column_stack([x, y, np.zeros_like(x)])
     else:
         kap = k1
         dA = dsd * dt
         pts = np.column_stack([x, y])
+    return pts, nrm, kap, dA
+
+
+def sharp_rate(dim, A, B, w, dxg, sigma, n=4000):
+    """int f . w over the drop's surface for the sharp capillary force f = -sigma (kappa - mean)
+    n delta of the spheroid / ellipse (A along x): the sharp interface's Stokes rate of Q for
+    this very shape, to all orders in the deformation (the mean curvature's constant part has
+    no power against the divergence-free w; taking it out leaves the quadrature's error out)."""
+    pts, nrm, kap, dA = _surface(dim, A, B, n)
+    nx, ny = nrm[:, 0], nrm[:, 1]
     wv = interpolate(w, dxg, pts)
     wn = wv[:, 0] * nx + wv[:, 1] * ny
     kbar = float((kap * dA).sum() / dA.sum())
@@ -186,7 +194,40 @@ def drop_shape(x, dim, dx):
     return c, e1, a, (A - B) / (A + B)
 
 
-def compare(snap, grid=None, width=0.025):
+def spheroid_axes(rel, drop, a, dim):
+    """Semi-axes (A along the long axis x of rel, B) of the uniform spheroid / ellipse with the
+    drop particles' second moments, scaled to the drop's volume (A B^(dim-1) = a^dim)."""
+    ev = np.sort(np.linalg.eigvalsh((rel[drop].T @ rel[drop]) / drop.sum()))
+    A, B = np.sqrt((dim + 2) * ev[-1]), np.sqrt((dim + 2) * ev[:-1].mean())
+    s_ = (a ** dim / (A * B ** (dim - 1))) ** (1.0 / dim)
+    return A * s_, B * s_
+
+
+def spheroid_stokes(dim, L, M, A, B, width, sigma, mu):
+    """The periodic Stokes flow of the sharp capillary force of the spheroid / ellipse (A along x,
+    at the grid's centre node): f = sigma (kappa - mean) grad(chi), chi the indicator smoothed by
+    a tanh of width `width`, kappa the curvature of the level sets of
+    1 - (x/A)^2 - (r_perp/B)^2 (exact on the surface), grad(chi) spectral (its constant-kappa part
+    is then a gradient, which the projection removes exactly)."""
+    dxg = L / M
+    x1 = (np.arange(M) - M // 2) * dxg
+    X = np.meshgrid(*([x1] * dim), indexing="ij")
+    ax = [A] + [B] * (dim - 1)
+    Fimp = 1.0 - sum((c / s_) ** 2 for c, s_ in zip(X, ax))
+    g = [c / s_ ** 2 for c, s_ in zip(X, ax)]
+    gn = np.maximum(np.sqrt(sum(gi * gi for gi in g)), 1e-12)
+    kap = sum(1.0 / s_ ** 2 for s_ in ax) / gn - sum(gi * gi / s_ ** 2 for gi, s_ in zip(g, ax)) / gn ** 3
+    chi = 0.5 * (1.0 + np.tanh(Fimp / (2.0 * gn) / width))
+    _, _, kk, dA = _surface(dim, A, B)
+    kbar = float((kk * dA).sum() / dA.sum())
+    k1 = 2 * np.pi * np.fft.fftfreq(M, d=dxg)
+    K = np.meshgrid(*([k1] * dim), indexing="ij")
+    ck = np.fft.fftn(chi)
+    f = np.array([sigma * (kap - kbar) * np.fft.ifftn(1j * k * ck).real for k in K])
+    return stokes_solve(f, dxg, mu), dxg
+
+
+def compare(snap, grid=None, width=0.025, linear=False):
     dim, L = snap["dim"], snap["L"]
     grid = grid or (192 if dim == 3 else 1024)
     c, e1, a, D = drop_shape(snap["x"][snap["drop"]], dim, snap["dx"])
@@ -199,9 +240,13 @@ def compare(snap, grid=None, width=0.025):
     rel -= L * np.round(rel / L)
     rel = rel @ R.T
     vel = (snap["v"] - snap["v"].mean(axis=0)) @ R.T
-    u, dxg = stokes_grid(dim, L, grid, a, f0, width * a, snap["mu"])
-    if width * a < 1.5 * dxg:
-        print(f"relaxing_drop_flow: note: the width {width:g} a is under 1.5 grid spacings "
+    if linear:
+        u, dxg = stokes_grid(dim, L, grid, a, f0, width * a, snap["mu"])
+    else:
+        A, B = spheroid_axes(rel, snap["drop"], a, dim)
+        u, dxg = spheroid_stokes(dim, L, grid, A, B, width * a, snap["sigma"], snap["mu"])
+    if width * a < dxg:
+        print(f"relaxing_drop_flow: note: the width {width:g} a is under one grid spacing "
               f"({dxg / a:.3g} a): the shell is under-resolved", file=sys.stderr)
     us = interpolate(u, dxg, rel)
     r = np.linalg.norm(rel, axis=1)
@@ -223,7 +268,7 @@ def compare(snap, grid=None, width=0.025):
     A_sph = float((P * ur_sph[shell]).sum() / (P * P).sum())
     A_st = float((P * ur_st[shell]).sum() / (P * P).sum())
     return dict(t=snap["t"], dim=dim, L_over_a=L / a, a=float(a), D=float(D), grid=grid,
-                width=width, u_unbounded=float(u_unb), rows=rows,
+                width=width, reference="linear n = 2 shell" if linear else "the spheroid's sharp force", u_unbounded=float(u_unb), rows=rows,
                 mode2=dict(sph=A_sph, stokes=A_st, ratio=A_sph / A_st))
 
 
@@ -313,11 +358,7 @@ def drive(snap, forces, grid=None, width=0.025):
     grid = grid or (192 if dim == 3 else 1024)
     a, R, rel, Q, rate = moment(snap)
     # the drop as the spheroid of its second moments, scaled to its volume
-    d = snap["drop"]
-    ev = np.sort(np.linalg.eigvalsh((rel[d].T @ rel[d]) / d.sum()))
-    A, B = np.sqrt((dim + 2) * ev[-1]), np.sqrt((dim + 2) * ev[:-1].mean())
-    s_ = (a ** dim / (A * B ** (dim - 1))) ** (1.0 / dim)
-    A, B = A * s_, B * s_
+    A, B = spheroid_axes(rel, snap["drop"], a, dim)
     w, dxg = moment_test_field(dim, L, grid, A, B, width * a, snap["mu"])
     sharp = sharp_rate(dim, A, B, w, dxg, snap["sigma"])
     # the linear theory's rate (-Q / tau_box for the box's n = 2 flow on the sphere; the
@@ -348,7 +389,7 @@ def _frame(e1, dim):
 def report(res, path):
     print(f"{path}: t = {res['t']:.4f}, {res['dim']}D box of side {res['L_over_a']:.3f} a, "
           f"D = {res['D']:.5f}; u_r in units of the unbounded Stokes pole speed {res['u_unbounded']:.4g} "
-          f"(Stokes force smoothed by {res['width']:g} a on a {res['grid']}^{res['dim']} grid)")
+          f"(Stokes: {res['reference']}, smoothed by {res['width']:g} a on a {res['grid']}^{res['dim']} grid)")
     print("  r/a        " + "".join(f"{n:>26s}" for n, _, _ in SECTORS))
     print("             " + "".join(f"{'SPH':>9s}{'Stokes':>9s}{'n':>8s}" for _ in SECTORS))
     for row in res["rows"]:
@@ -367,6 +408,9 @@ def main(argv=None):
     ap.add_argument("snapshots", nargs="+")
     ap.add_argument("--grid", type=int, default=None, help="FFT grid points per side (default 192 in 3D, 1024 in 2D)")
     ap.add_argument("--width", type=float, default=0.025, help="the Stokes force's Gaussian width, in radii")
+    ap.add_argument("--linear", action="store_true",
+                    help="compare with the linear n = 2 flow of the sphere (default: the flow of the "
+                         "sharp force of the spheroid with the drop's second moments)")
     ap.add_argument("--drive", action="store_true",
                     help="also split the rate into the SPH force's drive and the fluid's response "
                          "(evaluates psph's capillary force on the snapshot; csf runs)")
@@ -381,7 +425,7 @@ def main(argv=None):
         except (SnapshotError, OSError, KeyError) as e:
             print(f"relaxing_drop_flow: {e}", file=sys.stderr)
             return 2
-        res = compare(snap, args.grid, args.width)
+        res = compare(snap, args.grid, args.width, args.linear)
         report(res, path)
         if args.drive:
             try:

@@ -77,7 +77,7 @@ def test_snapshot_comparison_reads_the_drop_and_its_flow(tmp_path):
     p = tmp_path / "snap.h5"
     D, e1 = _snapshot(p)
     assert abs(abs(e1[1]) - 1) < 1e-6 and 0.09 < D < 0.11
-    res = flow.compare(flow.read_snapshot(p), grid=256, width=0.05)
+    res = flow.compare(flow.read_snapshot(p), grid=256, width=0.05, linear=True)
     assert abs(res["D"] - D) < 1e-12
     assert abs(res["mode2"]["ratio"] - 0.5) < 0.01
     pole = [r["pole"] for r in res["rows"] if r["r0"] == 0.9][0]
@@ -158,3 +158,26 @@ def test_sharp_rate_of_a_near_sphere_is_the_linear_one(dim, L, M):
     ws, _, fw = flow.stokes_grid(dim, L, M, 1.0, 1.0, 0.025, 1.0, with_force=True)
     linear = float((fw * ws).sum()) * dxg ** dim * f0
     assert sharp < 0 and abs(sharp / linear - 1) < 0.006, (sharp, linear)
+
+
+@pytest.mark.parametrize("dim,L,M", [(2, 8.0, 512), (3, 4.0, 128)])
+def test_spheroid_flow_of_a_near_sphere_is_the_linear_one(dim, L, M):
+    # the sharp force of the level-set spheroid against the n = 2 shell of the same Q, at the
+    # pole and the equator of the surface: equal as D -> 0; the difference grows as D (the
+    # finite deformation's own flow: in 3D the equator's outflow falls by ~3 D)
+    def ratios(A):
+        B = A ** (-1.0 / (dim - 1))
+        u, dxg = flow.spheroid_stokes(dim, L, M, A, B, 0.05, 1.0, 1.0)
+        V = np.pi * A * B if dim == 2 else 4 * np.pi / 3 * A * B * B
+        Q = V * (A * A - B * B) / 4 if dim == 2 else V * (A * A - B * B) / 5
+        eps = Q / np.pi if dim == 2 else 5 * Q / (4 * np.pi)
+        ul, _ = flow.stokes_grid(dim, L, M, 1.0, -(3.0 if dim == 2 else 4.0) * eps, 0.05, 1.0)
+        pts = np.zeros((2, dim))
+        pts[0, 0], pts[1, 1] = A, B   # the pole, the equator
+        up, us = flow.interpolate(u, dxg, pts), flow.interpolate(ul, dxg, pts)
+        assert up[0, 0] < 0 < up[1, 1]
+        return up[0, 0] / us[0, 0] - 1, up[1, 1] / us[1, 1] - 1
+    small = ratios(1.002)
+    assert max(abs(small[0]), abs(small[1])) < 0.005
+    mid, big = ratios(1.01), ratios(1.02)
+    assert big[1] < 0 and 1.7 < big[1] / mid[1] < 2.3   # first order in the deformation
