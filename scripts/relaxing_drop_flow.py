@@ -433,7 +433,7 @@ def main(argv=None):
             except SnapshotError as e:
                 print(f"relaxing_drop_flow: {e}", file=sys.stderr)
                 return 2
-            print(f"  moment rate / box Stokes rate {dr['rate_over_stokes']:.3f} = (drive {dr['drive']:.3f} "
+            print(f"  moment rate / the sharp spheroid's Stokes rate in the box {dr['rate_over_stokes']:.3f} = (drive {dr['drive']:.3f} "
                   f"+ pressure {dr['pressure']:+.3f} - inertia {dr['inertia']:+.3f}) x viscous {dr['viscous']:.3f}; "
                   f"net capillary force {dr['net_force']:.1e} of the largest; the sharp rate of this shape "
                   f"{dr['sharp_over_linear']:.3f} x the linear -Q / tau_box")
