@@ -76,6 +76,16 @@
 # and D = 0.90 G tau_SPH / 2: the excess is the drop's slow viscous response to the
 # capillary force, not the shear's drive; with this file's cubic spline the relaxing
 # drop remembers its starting lattice and goes past the sphere.
+# Session 43 corrects that reading: in a periodic cube, parted by the reciprocal
+# theorem (scripts/relaxing_drop_flow.py --drive), the slow part is the capillary
+# force's restoring drive (stress form 0.79 / 0.84 / 0.89 of the sharp force's at
+# N = 10 / 12 / 14, the curvature form 0.82 / 0.89 / 0.96), not the viscous response
+# (1-6 % fast), and ~12 % of the 1.4 x is the sharp drop's own finite-D slowing.
+# With --set resolution.kernel=quintic_spline --set params.hf=1.8
+# --set interface.form=curvature this scene gives D 0.1279 / 0.1213 / 0.1219
+# (+16.9 / +10.9 / +11.5 %) at N = 10 / 12 / 14, ~+4 % after the walls' share
+# (docs/validation.md "Session 43"); not the default: one set of runs, and the
+# curvature form does not conserve momentum pairwise.
 # Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10) keep elongating
 # (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
