@@ -6,7 +6,7 @@ measured volume at each sample.  In 2D (scripts/relaxing_drop2d.yaml) the ellips
 decays with tau = mu a (1 + lam) / sigma, a from the area (the stream-function solution for a
 mode n: rate n sigma / (2 mu a (1 + lam))).
 
-    scripts/in-env python scripts/relaxing_drop_fit.py RUN [RUN ...] [--window 0.04] [--json F]
+    scripts/in-env python scripts/relaxing_drop_fit.py RUN [RUN ...] [--window 0.04] [--sharp] [--json F]
 
 It reads each run's drops.csv and config.resolved.yaml (sigma, the phases' mu) and prints
   - the local decay time over consecutive windows (a least-squares slope of ln D): a Stokes
@@ -14,6 +14,10 @@ It reads each run's drops.csv and config.resolved.yaml (sigma, the phases' mu) a
   - the fit D(t) = D_eq + (D0' - D_eq) exp(-t/tau') over t >= t0 (D signed: D cos 2 angle,
     negative once the drop has gone past the sphere), i.e. first-order dynamics whose rest
     state is not the sphere (an elastic memory of the start's shape drives D_eq != 0).
+  - with --sharp (periodic square or cube runs, lam = 1), each window also against the sharp
+    drop's own decay at the window's D in the same box (scripts/relaxing_drop_flow.sharp_decay):
+    the linear tau is the small-D limit only, and in 3D a sharp spheroid at D = 0.09 decays at
+    0.88 of its box's linear rate (docs/validation.md "Session 43").
 """
 import argparse
 import csv
@@ -58,7 +62,7 @@ def load(run):
     return t, D * np.cos(2.0 * np.radians(ang)), D, tau_T
 
 
-def local_tau(t, D, tau_T, width):
+def local_tau(t, D, tau_T, width, a_of=None):
     out = []
     edges = np.arange(0.0, t[-1] + 1e-12, width)
     for lo, hi in zip(edges[:-1], edges[1:]):
@@ -68,8 +72,40 @@ def local_tau(t, D, tau_T, width):
         slope = np.polyfit(t[m], np.log(D[m]), 1)[0]
         tau = -1.0 / slope if slope < 0 else float("inf")
         out.append(dict(t0=float(lo), t1=float(hi), D=float(D[m][0]), tau=float(tau),
-                        ratio=float(tau / tau_T[m].mean())))
+                        ratio=float(tau / tau_T[m].mean()), D_mid=float(np.exp(np.log(D[m]).mean())),
+                        a=float(a_of[m].mean()) if a_of is not None else None))
     return out
+
+
+def radius(run, t):
+    """The drop's radius from its volume at each sample (drops.csv), as load() takes it."""
+    rows = list(csv.DictReader(open(os.path.join(run, "drops.csv"))))
+    V = np.array([float(r["volume"]) for r in rows])
+    dim = int(yaml.safe_load(open(os.path.join(run, "config.resolved.yaml"))).get("dim", 3))
+    return np.sqrt(V / np.pi) if dim == 2 else (V / (4.0 * np.pi / 3.0)) ** (1.0 / 3.0)
+
+
+def periodic_box(run):
+    """(side, dim) of the run's fully periodic square or cube, or RunError."""
+    cfg = yaml.safe_load(open(os.path.join(run, "config.resolved.yaml")))
+    dim = int(cfg.get("dim", 3))
+    dom = cfg.get("domain", {})
+    lo, hi = np.array(dom.get("lo", [0.0] * dim), float), np.array(dom.get("hi", [0.0] * dim), float)
+    side = hi - lo
+    if not all(dom.get("periodic", [False] * dim)) or not np.allclose(side, side[0]):
+        raise RunError(f"{run}: --sharp needs a fully periodic square or cube "
+                       "(scripts/relaxing_drop2d.yaml, scripts/relaxing_drop_cube.yaml)")
+    return float(side[0]), dim
+
+
+def _flow():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "relaxing_drop_flow", os.path.join(os.path.dirname(os.path.abspath(__file__)), "relaxing_drop_flow.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def fit_offset(t, Ds, tau_T, t0):
@@ -96,6 +132,10 @@ def main(argv=None):
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--window", type=float, default=0.04)
     ap.add_argument("--fit-from", type=float, nargs="*", default=[0.05, 0.1])
+    ap.add_argument("--sharp", action="store_true",
+                    help="also read each window against the sharp drop's own decay at its D in the run's "
+                         "periodic box (scripts/relaxing_drop_flow.sharp_decay; periodic square or cube, "
+                         "lam = 1; one FFT solve per window)")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     rec = {}
@@ -107,10 +147,23 @@ def main(argv=None):
             return 2
         print(f"{run}: {len(t)} samples to t = {t[-1]:.3f}, D0 = {D[0]:.4f}, "
               f"Stokes tau = {tau_T[0]:.4f} .. {tau_T[-1]:.4f} (a from the volume)")
-        loc = local_tau(t, D, tau_T, args.window)
+        loc = local_tau(t, D, tau_T, args.window, radius(run, t))
+        box = None
+        if args.sharp:
+            try:
+                box, dim = periodic_box(run)
+            except RunError as e:
+                print(f"relaxing_drop_fit: {e}", file=sys.stderr)
+                return 2
         for w in loc:
+            extra = ""
+            if box is not None:
+                # the sharp drop's rate at the window's middle D, in the box of the run's side in radii
+                w["sharp"] = _flow().sharp_decay(dim, box / w["a"], w["D_mid"])
+                w["ratio_sharp"] = w["ratio"] * w["sharp"]
+                extra = f"  tau / tau_sharp(D) {w['ratio_sharp']:.3f} (sharp: {1 / w['sharp']:.3f} tau_Stokes)"
             print(f"  t in [{w['t0']:.3f}, {w['t1']:.3f}]: D {w['D']:.5f}  tau {w['tau']:.4f}  "
-                  f"tau / tau_Stokes {w['ratio']:.3f}")
+                  f"tau / tau_Stokes {w['ratio']:.3f}" + extra)
         fits = [fit_offset(t, Ds, tau_T, t0) for t0 in args.fit_from if (t >= t0).sum() > 5]
         for f in fits:
             print(f"  fit t >= {f['t0']}: D_eq {f['D_eq']:+.5f} ({f['D_eq'] / D[0]:+.3f} D0), "

@@ -377,6 +377,35 @@ def drive(snap, forces, grid=None, width=0.025):
                                 / np.abs(forces["capillary"]).sum(axis=1).max()))
 
 
+def sharp_decay(dim, L, D, grid=None, width=0.025):
+    """The sharp drop's decay rate of D at the deformation D (lam = 1, a = mu = sigma = 1) in the
+    periodic box of side L radii, in units of the unbounded linear rate 1 / tau_Stokes: the
+    spheroid's (ellipse's) Stokes rate of Q over the linear -Q / tau_Stokes, divided by
+    d ln Q / d ln D at fixed volume.  -> the box factor of periodic_stokes_mode2 as D -> 0;
+    below it at finite D in 3D (0.88 x it at D = 0.09 in the 4a cube, docs/validation.md
+    "Session 43"): the reference a run's tau / tau_Stokes is to be read against."""
+    grid = grid or (192 if dim == 3 else 1024)
+
+    def axes(d):
+        r = (1 + d) / (1 - d)
+        A = r ** ((dim - 1) / dim)
+        return A, A / r
+
+    def lnQ(d):
+        A, B = axes(d)
+        return np.log(A * A - B * B)  # the volume is fixed: Q = V (A^2 - B^2) / (dim + 2)
+
+    h = 1e-4 * D
+    dlnQ_dlnD = (lnQ(D + h) - lnQ(D - h)) / (np.log(D + h) - np.log(D - h))
+    A, B = axes(D)
+    w, dxg = moment_test_field(dim, L, grid, A, B, width, 1.0)
+    sharp = sharp_rate(dim, A, B, w, dxg, 1.0)
+    V = np.pi if dim == 2 else 4 * np.pi / 3
+    Q = V * (A * A - B * B) / (dim + 2)
+    tau = 2.0 if dim == 2 else 2.1875
+    return float(sharp / (-Q / tau) / dlnQ_dlnD)
+
+
 def _frame(e1, dim):
     if dim == 3:
         v = np.eye(3)[np.argmin(abs(e1))]

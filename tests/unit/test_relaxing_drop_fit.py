@@ -86,3 +86,11 @@ def test_offset_fit_recovered_far_below_the_data_and_edge_flagged(tmp_path):
     _write_run(tmp_path / "line", t, 0.1 - 0.2 * t)
     tt, Ds, _, tau_T = fitmod.load(str(tmp_path / "line"))
     assert fitmod.fit_offset(tt, Ds, tau_T, 0.05)["at_edge"]
+
+
+def test_sharp_reading_needs_a_periodic_box(tmp_path, capsys):
+    # the walled scene's box (no domain block here) is refused by name, exit 2
+    t = np.linspace(0.0, 0.5, 51)
+    _write_run(tmp_path / "r", t, 0.1 * np.exp(-t / 0.3))
+    assert fitmod.main([str(tmp_path / "r"), "--sharp"]) == 2
+    assert "periodic" in capsys.readouterr().err

@@ -181,3 +181,10 @@ def test_spheroid_flow_of_a_near_sphere_is_the_linear_one(dim, L, M):
     assert max(abs(small[0]), abs(small[1])) < 0.005
     mid, big = ratios(1.01), ratios(1.02)
     assert big[1] < 0 and 1.7 < big[1] / mid[1] < 2.3   # first order in the deformation
+
+
+def test_sharp_decay_tends_to_the_box_factor_and_falls_with_D():
+    # 3D, the 4a cube: -> 0.8367 (the Fourier sum) as D -> 0; the finite deformation slows it
+    small = flow.sharp_decay(3, 4.0, 0.005, grid=128, width=0.05)
+    assert abs(small / fsum.extrapolated(3, 4.0, [0.04, 0.02])[0] - 1) < 0.015
+    assert flow.sharp_decay(3, 4.0, 0.09, grid=128, width=0.05) < 0.92 * small
