@@ -451,15 +451,18 @@ def main(argv=None):
     for path in args.snapshots:
         try:
             snap = read_snapshot(path)
-        except (SnapshotError, OSError, KeyError) as e:
+        except SnapshotError as e:
             print(f"relaxing_drop_flow: {e}", file=sys.stderr)
+            return 2
+        except (OSError, KeyError) as e:  # not an HDF5 file, or not a psph snapshot
+            print(f"relaxing_drop_flow: {path}: not a psph snapshot ({e})", file=sys.stderr)
             return 2
         res = compare(snap, args.grid, args.width, args.linear)
         report(res, path)
         if args.drive:
             try:
                 dr = drive(snap, particle_forces(path), args.grid, args.width)
-            except SnapshotError as e:
+            except (SnapshotError, KeyError, ValueError) as e:
                 print(f"relaxing_drop_flow: {e}", file=sys.stderr)
                 return 2
             print(f"  moment rate / the sharp spheroid's Stokes rate in the box {dr['rate_over_stokes']:.3f} = (drive {dr['drive']:.3f} "
