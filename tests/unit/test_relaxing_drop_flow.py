@@ -188,3 +188,10 @@ def test_sharp_decay_tends_to_the_box_factor_and_falls_with_D():
     small = flow.sharp_decay(3, 4.0, 0.005, grid=128, width=0.05)
     assert abs(small / fsum.extrapolated(3, 4.0, [0.04, 0.02])[0] - 1) < 0.015
     assert flow.sharp_decay(3, 4.0, 0.09, grid=128, width=0.05) < 0.92 * small
+
+
+def test_refuses_a_file_that_is_not_a_snapshot(tmp_path, capsys):
+    p = tmp_path / "notes.h5"
+    p.write_text("not hdf5")
+    assert flow.main([str(p)]) == 2
+    assert "not a psph snapshot" in capsys.readouterr().err
