@@ -52,12 +52,11 @@ def load(run):
     mu_d = mus.pop(liquid)
     mu_m = list(mus.values())[0]
     lam = mu_d / mu_m
+    a = _radius(V, int(cfg.get("dim", 3)))
     if int(cfg.get("dim", 3)) == 2:
         # 2D: mode n decays at n sigma / (2 mu a (1 + lam)), the ellipse is n = 2
-        a = np.sqrt(V / np.pi)
         tau_T = mu_m * a * (1 + lam) / sigma
     else:
-        a = (V / (4.0 * np.pi / 3.0)) ** (1.0 / 3.0)
         tau_T = (mu_m * a / sigma) * (2 * lam + 3) * (19 * lam + 16) / (40 * (1 + lam))
     return t, D * np.cos(2.0 * np.radians(ang)), D, tau_T
 
@@ -77,17 +76,24 @@ def local_tau(t, D, tau_T, width, a_of=None):
     return out
 
 
-def radius(run, t):
-    """The drop's radius from its volume at each sample (drops.csv), as load() takes it."""
-    rows = list(csv.DictReader(open(os.path.join(run, "drops.csv"))))
-    V = np.array([float(r["volume"]) for r in rows])
-    dim = int(yaml.safe_load(open(os.path.join(run, "config.resolved.yaml"))).get("dim", 3))
+def _radius(V, dim):
     return np.sqrt(V / np.pi) if dim == 2 else (V / (4.0 * np.pi / 3.0)) ** (1.0 / 3.0)
 
 
+def radius(run):
+    """The drop's radius from its volume at each sample (drops.csv), as load() takes it."""
+    rows = list(csv.DictReader(open(os.path.join(run, "drops.csv"))))
+    V = np.array([float(r["volume"]) for r in rows])
+    return _radius(V, int(yaml.safe_load(open(os.path.join(run, "config.resolved.yaml"))).get("dim", 3)))
+
+
 def periodic_box(run):
-    """(side, dim) of the run's fully periodic square or cube, or RunError."""
+    """(side, dim) of the run's fully periodic square or cube with lam = 1 (the sharp reference's
+    uniform fluid), or RunError."""
     cfg = yaml.safe_load(open(os.path.join(run, "config.resolved.yaml")))
+    mus = [float(p["mu"]) for p in cfg.get("phases", {}).values()]
+    if len(mus) != 2 or abs(mus[0] / mus[1] - 1.0) > 1e-12:
+        raise RunError(f"{run}: --sharp needs equal viscosities (lam = 1), the phases have mu {mus}")
     dim = int(cfg.get("dim", 3))
     dom = cfg.get("domain", {})
     lo, hi = np.array(dom.get("lo", [0.0] * dim), float), np.array(dom.get("hi", [0.0] * dim), float)
@@ -98,13 +104,20 @@ def periodic_box(run):
     return float(side[0]), dim
 
 
+_FLOW = []
+
+
 def _flow():
+    """scripts/relaxing_drop_flow.py as a module (loaded once)."""
+    if _FLOW:
+        return _FLOW[0]
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(
         "relaxing_drop_flow", os.path.join(os.path.dirname(os.path.abspath(__file__)), "relaxing_drop_flow.py"))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
+    _FLOW.append(mod)
     return mod
 
 
@@ -147,7 +160,7 @@ def main(argv=None):
             return 2
         print(f"{run}: {len(t)} samples to t = {t[-1]:.3f}, D0 = {D[0]:.4f}, "
               f"Stokes tau = {tau_T[0]:.4f} .. {tau_T[-1]:.4f} (a from the volume)")
-        loc = local_tau(t, D, tau_T, args.window, radius(run, t))
+        loc = local_tau(t, D, tau_T, args.window, radius(run))
         box = None
         if args.sharp:
             try:

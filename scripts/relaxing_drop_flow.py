@@ -2,27 +2,27 @@
 scripts/relaxing_drop_cube.yaml) against the Stokes flow its deformation drives in the same
 periodic box: where the SPH drop moves as it should and where it does not.
 
-For equal viscosities (lam = 1) the linear problem is one uniform fluid of viscosity mu with a
-normal surface force on the circle or sphere r = a, so its periodic solution is an FFT on a
-grid, u_k = (I - k k / k^2) f_k / (mu k^2).  The force is the capillary one of the snapshot's
-own deformation D = (L - B) / (L + B) (from the drop particles' second moments):
+For equal viscosities (lam = 1) the problem is one uniform fluid of viscosity mu with a
+surface force on the drop, so its periodic solution is an FFT on a grid,
+u_k = (I - k k / k^2) f_k / (mu k^2).  The force is the sharp capillary force of the spheroid
+(ellipse) with the drop particles' second moments, f = sigma (kappa - mean) grad(chi), its
+indicator chi smoothed over --width radii (spheroid_stokes); the flow of a finite deformation
+differs from the linear one at first order in D (in 3D the equator's outflow is ~3 D weaker).
+--linear compares with the linear n = 2 flow of the sphere instead:
   3D: r = a (1 + e P2(cos t)), e = 4 D / 3, f = -(4 sigma e / a) P2(cos t) n delta(r - a);
-  2D: r = a (1 + e cos 2t),    e = D,       f = -(3 sigma e / a) cos 2t n delta(r - a)
-(the curvature's n = 2 part times sigma; the constant part is balanced by the pressure), the
-delta smoothed by a Gaussian of width --width radii.  Unbounded, its interface speed at the
-pole is 12/105 f a / mu (3D) and f a / (6 mu) (2D): the Stokes rates of
-scripts/relaxing_drop_fit.py.  The Stokes field is interpolated (multilinear, periodic) to
-every SPH particle, and the radial velocities u_r = u . (x - c) / |x - c| of both are
-averaged over the same particles in bins of r / a and of the polar angle t from the drop's
-long axis (pole |cos t| > 0.9, mid 0.45-0.75, equator < 0.3; in 2D the same by |cos t|).
-Speeds are printed in units of the unbounded Stokes interface speed at the pole, so a
-Stokes drop at the pole's interface reads ~ -tau / tau_box.
+  2D: r = a (1 + e cos 2t),    e = D,       f = -(3 sigma e / a) cos 2t n delta(r - a),
+D = (L - B) / (L + B) from the second moments.  Unbounded, that flow's interface speed at the
+pole is 12/105 f a / mu (3D) and f a / (6 mu) (2D), the units the speeds are printed in.  The
+Stokes field is interpolated (multilinear, periodic) to every SPH particle, and the radial
+velocities u_r = u . (x - c) / |x - c| of both are averaged over the same particles in bins of
+r / a and of the polar angle t from the drop's long axis (pole |cos t| > 0.9, mid 0.45-0.75,
+equator < 0.3).
 
 Also printed: the n = 2 projection of u_r over the interface shell |r / a - 1| < 0.15 (the
-least-squares amplitude of u_r = A P2(cos t), or A cos 2t), SPH over Stokes: the drop's
-relaxation rate against the box's Stokes rate, seen in the flow of one snapshot.
+least-squares amplitude of u_r = A P2(cos t), or A cos 2t), SPH over Stokes; and with --drive
+(CSF runs) the rate of the drop's moment parted by the reciprocal theorem (drive()).
 
-    scripts/in-env python scripts/relaxing_drop_flow.py runs/relax/cube10/snap_00001.h5 [--grid 192] [--width 0.025] [--json F]
+    scripts/in-env python scripts/relaxing_drop_flow.py runs/relax/cube10/snap_00001.h5 [--grid 192] [--width 0.025] [--linear] [--drive] [--json F]
 """
 import argparse
 import json

@@ -94,3 +94,13 @@ def test_sharp_reading_needs_a_periodic_box(tmp_path, capsys):
     _write_run(tmp_path / "r", t, 0.1 * np.exp(-t / 0.3))
     assert fitmod.main([str(tmp_path / "r"), "--sharp"]) == 2
     assert "periodic" in capsys.readouterr().err
+
+
+def test_sharp_reading_needs_equal_viscosities(tmp_path, capsys):
+    t = np.linspace(0.0, 0.5, 51)
+    _write_run(tmp_path / "r", t, 0.1 * np.exp(-t / 0.3), lam=2.0)
+    cfg = yaml.safe_load((tmp_path / "r" / "config.resolved.yaml").read_text())
+    cfg["domain"] = {"lo": [0.0] * 3, "hi": [4.0] * 3, "periodic": [True] * 3}
+    (tmp_path / "r" / "config.resolved.yaml").write_text(yaml.safe_dump(cfg))
+    assert fitmod.main([str(tmp_path / "r"), "--sharp"]) == 2
+    assert "lam = 1" in capsys.readouterr().err
