@@ -18,7 +18,10 @@ gaps the residual says whether the data follow that form.  D_inf is the figure
 to hold against Taylor's unbounded small-Ca value, printed beside it.
 
 The runs must differ only in the gap (params.HR); the script refuses a set
-whose other params differ (Ca, lam, N, LR, WR, the model).
+whose other params differ (Ca, lam, N, LR, WR, hf), or whose numerics do (the
+interface model and form, the kernel): the wall factor k depends on them
+(session 44: k = 1.57 with the quintic and the curvature form, 1.86 with the
+cubic and the stress form).
 """
 from __future__ import annotations
 
@@ -60,6 +63,8 @@ def _load(run: Path, t0: float, t1: float) -> dict:
     G = float(p["G"])
     return {
         "run": str(run), "model": cfg["interface"]["model"],
+        "numerics": {"form": cfg["interface"].get("form"),
+                     "kernel": cfg.get("resolution", {}).get("kernel")},
         "params": {k: p[k] for k in _SAME if k in p}, "aH": float(p["a"]) / float(p["H"]),
         "D_taylor": float(p["D_taylor"]), "theta_taylor": float(p["theta_taylor"]),
         "samples": int(sel.sum()), "t_end": float(t.max()) * G,
@@ -79,13 +84,16 @@ def main(argv=None) -> int:
     rows = [_load(r, *a.window) for r in a.runs]
     ref = rows[0]
     for r in rows[1:]:
-        if r["params"] != ref["params"] or r["model"] != ref["model"]:
+        if (r["params"] != ref["params"] or r["model"] != ref["model"]
+                or r["numerics"] != ref["numerics"]):
             print(f"error: {r['run']} differs from {ref['run']} in more than the gap: "
-                  f"{r['model']} {r['params']} against {ref['model']} {ref['params']}",
+                  f"{r['model']} {r['numerics']} {r['params']} against "
+                  f"{ref['model']} {ref['numerics']} {ref['params']}",
                   file=sys.stderr)
             return 2
     rows.sort(key=lambda r: r["aH"])
-    print(f"model {ref['model']}, {ref['params']}, window G t in [{a.window[0]}, {a.window[1]}]")
+    print(f"model {ref['model']} ({ref['numerics']['form']} form, {ref['numerics']['kernel']}), "
+          f"{ref['params']}, window G t in [{a.window[0]}, {a.window[1]}]")
     print(f"{'a/H':>7} {'D':>8} {'std':>7} {'dD/d(Gt)':>9} {'angle':>7} {'std':>5}  vs Taylor")
     for r in rows:
         print(f"{r['aH']:7.4f} {r['D']:8.4f} {r['D_std']:7.4f} {r['D_drift']:9.4f} "

@@ -18,12 +18,13 @@ spec.loader.exec_module(sdc)
 D_INF, K = 0.12, 2.5
 
 
-def _run(tmp_path, HR, N=10, model="csf", t_end=3.0):
-    run = tmp_path / f"H{HR}_N{N}_{model}"
+def _run(tmp_path, HR, N=10, model="csf", t_end=3.0, form="stress", kernel="cubic_spline"):
+    run = tmp_path / f"H{HR}_N{N}_{model}_{form}_{kernel}"
     run.mkdir()
     p = {"Ca": 0.1, "Re": 0.1, "lam": 1.0, "N": N, "LR": 6.0, "WR": 4.0, "hf": 1.5, "a": 1.0, "G": 1.0,
          "H": float(HR), "HR": HR, "D_taylor": 0.109375, "theta_taylor": 38.73}
-    (run / "config.resolved.yaml").write_text(yaml.safe_dump({"params": p, "interface": {"model": model}}))
+    (run / "config.resolved.yaml").write_text(yaml.safe_dump({"params": p, "interface": {"model": model, "form": form},
+                                                                      "resolution": {"kernel": kernel}}))
     t = np.arange(0.0, t_end + 1e-9, 0.02)
     D = D_INF * (1 + K / HR ** 3) * (1 - np.exp(-3 * t)) * (1 + 0.01 * np.sin(7 * t))  # a rise, a wobble
     lines = ["step,t,D,angle"] + [f"{i},{float(ti)!r},{float(di)!r},{40.0 - float(ti)!r}" for i, (ti, di) in enumerate(zip(t, D))]
@@ -51,6 +52,15 @@ def test_fit_recovers_the_unbounded_D_and_the_coefficient(tmp_path, capsys):
 def test_runs_that_differ_in_more_than_the_gap_are_refused(tmp_path, capsys):
     a, _, _ = _run(tmp_path, 3)
     b, _, _ = _run(tmp_path, 5, N=12)
+    assert sdc.main([str(a), str(b)]) == 2
+    assert "differs" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("other", [{"form": "curvature"}, {"kernel": "quintic_spline"}])
+def test_runs_with_other_numerics_are_refused(tmp_path, capsys, other):
+    # the wall factor k is the numerics' too (session 44): a fit across forms or kernels mixes two laws
+    a, _, _ = _run(tmp_path, 3)
+    b, _, _ = _run(tmp_path, 5, **other)
     assert sdc.main([str(a), str(b)]) == 2
     assert "differs" in capsys.readouterr().err
 
