@@ -48,6 +48,7 @@ class Key:
     nullable: bool = False
     item: "Key | None" = None  # for list
     length: str | int | None = None  # vector length: int or "dim"
+    per: tuple | None = None  # choice: may also be a mapping from these names to a choice
 
     @property
     def required(self) -> bool:
@@ -222,6 +223,16 @@ def _check_leaf(ctx, path, key: Key, v, dim):
             raise ctx.error(path, f"expected a string, got {type(v).__name__} {v!r}")
         return v
     if t == "choice":
+        if isinstance(v, dict) and key.per:
+            # one choice per name (e.g. interface.form per interface.model); the
+            # cross-key checks pick the entry in use
+            for name, c in v.items():
+                if name not in key.per:
+                    raise ctx.error(path + (name,), f"is not one of {', '.join(key.per)}")
+                if c not in key.choices:
+                    raise ctx.error(path + (name,), f"must be one of {', '.join(map(str, key.choices))}; "
+                                                    f"got {c!r}")
+            return dict(v)
         if v not in key.choices:
             raise ctx.error(path, f"must be one of {', '.join(map(str, key.choices))}; got {v!r}")
         return v
@@ -450,6 +461,8 @@ def reference_text() -> str:
         extra = []
         if k.choices:
             extra.append("one of: " + ", ".join(map(str, k.choices)))
+        if k.per:
+            extra.append("or a mapping from " + " / ".join(k.per) + " to one of them")
         if k.gt is not None:
             extra.append(f"> {k.gt:g}")
         if k.min is not None:

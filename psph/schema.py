@@ -245,7 +245,10 @@ SCHEMA = Section(
                 "liquid": Key("str", default=None, nullable=True,
                               doc="the phase of colour 1 (csf: the other phase has colour 0; diffuse: C = -1)"),
                 "form": Key("choice", default="stress", choices=("stress", "curvature", "potential"),
-                            doc="capillary force. stress: divergence of the capillary stress, momentum-conserving "
+                            per=("csf", "diffuse"),
+                            doc="capillary force; a mapping ({csf: curvature, diffuse: stress}) gives each model "
+                                "its own, so that one scene file runs with either (a model it omits: stress). "
+                                "stress: divergence of the capillary stress, momentum-conserving "
                                 "(csf: Hu & Adams 2006; diffuse: Korteweg stress kappa grad C grad C); "
                                 "curvature (csf only): sigma kappa grad C (CSF, Adami et al. 2010 curvature); "
                                 "potential (diffuse only): -C grad phi, paper Eq. 18 (a body force: not momentum-conserving, but zero at "
@@ -495,6 +498,8 @@ def physical_checks(cfg: dict, ctx) -> None:
         if w["velocity"] is None:
             w["velocity"] = [0.0] * dim
     itf = cfg["interface"]
+    if isinstance(itf["form"], dict):  # a form per model: the one in use (the resolved config holds a string)
+        itf["form"] = itf["form"].get(itf["model"], "stress")
     if itf["model"] == "none" and itf["normal_smoothing"]:
         raise ctx.error(("interface", "normal_smoothing"), "acts on the csf stress form; interface.model is 'none'")
     if itf["model"] == "none" and itf["artificial_stress"] > 0.0:
