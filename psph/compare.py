@@ -73,7 +73,6 @@ class ModelRun:
 # --------------------------------------------------------------------------- running
 def main(argv) -> int:
     from .config import ConfigError, load
-    from .schema import INTERFACE_FORMS
     from .io.snapshot import OutputError
     from .log import get, setup
     from .parallel.comm import world
@@ -103,9 +102,11 @@ def main(argv) -> int:
         top = Path(args.out) if args.out else Path(str(Path(base["output"]["dir"])) + "_compare")
         for m in models:
             # a form the other model lacks (bubble.yaml's diffuse `potential`) falls back to the
-            # stress form, which both have; the model's own --set-<model> can still choose
-            form = [] if base["interface"]["form"] in INTERFACE_FORMS[m] else ["interface.form=stress"]
-            cfg = load(args.config, args.overrides + [f"interface.model={m}"] + form + getattr(args, f"set_{m}"))
+            # stress form, which both have; a form per model (a mapping, configs/shear_drop.yaml)
+            # is the file's own choice and stays; --set-<model> can still choose
+            sets = args.overrides + [f"interface.model={m}"]
+            form = [] if _form_fits(args.config, sets) else ["interface.form=stress"]
+            cfg = load(args.config, sets + form + getattr(args, f"set_{m}"))
             run = ModelRun(m, top / m)
             runners.append(Runner(cfg, comm, out_dir=str(run.out), max_steps=args.max_steps,
                                   end_time=args.end_time, source=args.config, overwrite=args.overwrite))
@@ -143,6 +144,19 @@ def main(argv) -> int:
 
 
 # --------------------------------------------------------------------------- reading
+def _form_fits(config, sets) -> bool:
+    """Whether the file's interface.form (or its entry for the model in `sets`) is one the model has."""
+    from .config import ConfigError, load
+
+    try:
+        load(config, sets)
+    except ConfigError as e:
+        if "interface.form" in str(e):
+            return False
+        raise
+    return True
+
+
 def _json(path: Path) -> dict:
     try:
         return json.loads(path.read_text())

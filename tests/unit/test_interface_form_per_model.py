@@ -37,3 +37,11 @@ def test_a_bad_mapping_names_the_entry(form, key, words):
     with pytest.raises(ConfigError) as e:
         load(SHEAR, ["interface.model=diffuse", f"interface.form={form}"])
     assert key in str(e.value) and words in str(e.value)
+
+
+def test_compare_keeps_a_per_model_form_and_falls_back_from_a_single_one():
+    from psph.compare import _form_fits
+
+    per_model = ["interface.form={csf: curvature, diffuse: potential}", "interface.model=diffuse"]
+    assert _form_fits(SHEAR, per_model)  # the mapping's diffuse entry stands
+    assert not _form_fits(SHEAR, ["interface.form=curvature", "interface.model=diffuse"])  # -> stress
