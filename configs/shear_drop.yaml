@@ -54,7 +54,8 @@
 #   critical Ca (session 40; --set params.N=8 --set params.LR=10
 #     --set params.Ca=CA, to G t = 12): 0.26 / 0.28 steady (D 0.46 / 0.53),
 #     0.32 / 0.34 stretch without end, 0.30 creeps: Ca_c 0.30 +- 0.02 against 0.42, the
-#     over-deformation above; no breakup reached;
+#     over-deformation above; no breakup reached; at N = 10, 0.34 stretches with this
+#     file's numerics and with the quintic's curvature form alike (session 44);
 #   the drift after G t = 2 is the interface's own shape (session 40) and
 #   not the particles' disorder (session 39):
 #     particle shifting keeps the interface regular and D drifts as much, 2 %
@@ -84,8 +85,15 @@
 # With --set resolution.kernel=quintic_spline --set params.hf=1.8
 # --set interface.form=curvature this scene gives D 0.1279 / 0.1213 / 0.1219
 # (+16.9 / +10.9 / +11.5 %) at N = 10 / 12 / 14, ~+4 % after the walls' share
-# (docs/validation.md "Session 43"); not the default: one set of runs, and the
-# curvature form does not conserve momentum pairwise.
+# (docs/validation.md "Session 43"). Session 44 remeasured the walls for it
+# (--set params.HR=4|5): D = D_inf (1 + 1.6 (a/H)^3), unbounded +10.5 % at N = 10 and
+# +4.6 % at N = 12 (the 5 % target met, at the line; angle 39.2 deg at a/H = 1/5), while
+# Taylor's D is exact to O(Ca^3). Not the default: it costs 1.6 x this file's numerics,
+# the DI drop is worse with the quintic (D 0.1421, 36.4 deg), its 3D static drop is 4 %
+# off Laplace, and the curvature form does not conserve momentum pairwise. The cubic's
+# curvature form alone (--set interface.form=curvature) gives D 0.1144 at N = 12, but
+# an angle (41.3 deg) that contradicts that D, and D still falling: not adopted.
+# (interface.form may also map each model to a form: {csf: curvature, diffuse: stress}.)
 # Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10) keep elongating
 # (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
