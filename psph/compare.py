@@ -102,7 +102,7 @@ def main(argv) -> int:
         top = Path(args.out) if args.out else Path(str(Path(base["output"]["dir"])) + "_compare")
         for m in models:
             # a form the other model lacks (bubble.yaml's diffuse `potential`) falls back to the
-            # stress form, which both have; a form per model (a mapping, configs/shear_drop.yaml)
+            # stress form, which both have; a form per model (interface.form: {csf: ..., diffuse: ...})
             # is the file's own choice and stays; --set-<model> can still choose
             sets = args.overrides + [f"interface.model={m}"]
             form = [] if _form_fits(args.config, sets) else ["interface.form=stress"]

@@ -1,5 +1,6 @@
 """interface.form as a mapping from interface.model to form: one scene file runs with
-either model (configs/shear_drop.yaml: the CSF curvature form, the DI stress form)."""
+either model (e.g. {csf: curvature, diffuse: stress}; tested on configs/shear_drop.yaml,
+whose own form is the single string `stress`)."""
 from pathlib import Path
 
 import pytest
