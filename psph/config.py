@@ -226,6 +226,9 @@ def _check_leaf(ctx, path, key: Key, v, dim):
         if isinstance(v, dict) and key.per:
             # one choice per name (e.g. interface.form per interface.model); the
             # cross-key checks pick the entry in use
+            if not v:
+                raise ctx.error(path, f"an empty mapping: give one of {', '.join(key.per)} a choice, "
+                                      f"or a single choice")
             for name, c in v.items():
                 if name not in key.per:
                     raise ctx.error(path + (name,), f"is not one of {', '.join(key.per)}")

@@ -33,6 +33,7 @@ def test_a_string_still_sets_the_form_of_whichever_model_runs():
     ("{csf: curvature, vof: stress}", "interface.form.vof", "is not one of csf, diffuse"),
     ("{csf: bent}", "interface.form.csf", "must be one of"),
     ("{diffuse: curvature}", "interface.form", "'curvature' is not a form of interface.model 'diffuse'"),
+    ("{}", "interface.form", "an empty mapping"),
 ])
 def test_a_bad_mapping_names_the_entry(form, key, words):
     with pytest.raises(ConfigError) as e:
