@@ -286,6 +286,14 @@ SCHEMA = Section(
                                             "pair pass and halo refresh): the raw gradient's direction scatters "
                                             "by 7-9 degrees on a lattice, which makes the tension 3-4 % weak "
                                             "(docs/model.md)"),
+                "zero_net_force": Key("bool", default=None, nullable=True,
+                                      doc="csf curvature form: take the net capillary force back from the "
+                                          "interface particles (by area, one Allreduce per force pass), so that "
+                                          "total momentum is conserved: the body force's discrete curvature "
+                                          "errors otherwise propel a drop that sits off the lattice's symmetry "
+                                          "(docs/model.md). Right for free drops and bubbles; set false where an "
+                                          "interface meets a wall (a contact line takes a net force from it). "
+                                          "null: true with the curvature form; ignored by diffuse"),
                 "colour_smoothing": Key("int", default=1, min=0, max=4,
                                         doc="csf (ignored otherwise): Shepard averages of the colour over the neighbours before its "
                                             "gradient, the interface normal (one pair pass and halo refresh "
@@ -502,6 +510,8 @@ def physical_checks(cfg: dict, ctx) -> None:
         itf["form"] = itf["form"].get(itf["model"], "stress")
     if itf["model"] == "none" and itf["normal_smoothing"]:
         raise ctx.error(("interface", "normal_smoothing"), "acts on the csf stress form; interface.model is 'none'")
+    if itf["model"] == "none" and itf["zero_net_force"]:
+        raise ctx.error(("interface", "zero_net_force"), "acts on the csf curvature form; interface.model is 'none'")
     if itf["model"] == "none" and itf["artificial_stress"] > 0.0:
         raise ctx.error(("interface", "artificial_stress"), "acts on an interface's tension; interface.model is "
                                                            "'none' (set model csf or diffuse, or leave it at 0)")
@@ -521,6 +531,12 @@ def physical_checks(cfg: dict, ctx) -> None:
         if itf["normal_smoothing"] and (itf["model"] != "csf" or itf["form"] != "stress"):
             raise ctx.error(("interface", "normal_smoothing"), f"acts on the csf stress form only; interface is "
                                                               f"{itf['model']} / {itf['form']}")
+        if itf["zero_net_force"] is None or itf["model"] != "csf":  # (ignored by diffuse, like colour_smoothing,
+            itf["zero_net_force"] = itf["model"] == "csf" and itf["form"] == "curvature"  # so a file runs with both)
+        elif itf["zero_net_force"] and itf["form"] != "curvature":
+            raise ctx.error(("interface", "zero_net_force"), f"acts on the csf curvature form only (the stress "
+                                                            f"form conserves momentum pair by pair); "
+                                                            f"interface.form is '{itf['form']}'")
         if itf["artificial_stress"] > 0.0 and itf["form"] != "stress":
             raise ctx.error(("interface", "artificial_stress"), f"acts on the stress form's tension only; "
                                                                f"interface.form is '{itf['form']}'")

@@ -80,7 +80,24 @@ of Adami et al. 2010:
 phi_ij = 1 when both normals are reliable.  kappa = -div n^ is positive for a
 convex drop of colour 1 (n points into it), so (5) pushes the interface
 inwards and raises the drop's pressure by sigma kappa.  (5) is a body force:
-it does not conserve momentum.
+it does not conserve momentum.  On a closed interface the sharp force has no
+net part (the integral of sigma kappa n over a closed surface is zero), but the
+discrete kappa_i of (4) carries errors that do not cancel unless the drop sits
+on a symmetry centre of the lattice: a drop placed off it propels itself
+(docs/validation.md, session 44 §3: 0.30 M v_rms by t = 0.1 in a periodic cube).
+
+Zero net force (``interface.zero_net_force``, default on with this form): the
+net capillary force F = sum_i m_i a_i of (5) over all fluid particles of all
+ranks (one Allreduce of four numbers in the solver) is taken back from the
+particles with a reliable normal in proportion to their share of the
+interface's area, V_i |n_i| (|n| is the surface delta function):
+
+    dv_i/dt -= F V_i |n_i| / (m_i sum_k V_k |n_k|)                       (5z)
+
+so the total momentum is conserved to round-off.  It enforces the continuum's
+integral on the sum of all interfaces, not per drop: a contact line, where the
+wall takes a net force, is outside it (set the option off there), and with
+several drops a share of one drop's error moves to the others.
 
 All loops are @njit(cache=True, fastmath=False), free of MPI and I/O.
 """
@@ -288,6 +305,44 @@ def curvature_force(n_query, offsets, nbr, f, x, kind, rho, vol, cn, sigma, eps_
         fac = sigma * kap / rho[i]
         for d in range(dim):
             a_out[i, d] += fac * cn[i, d]
+
+
+@njit(cache=True, fastmath=False)
+def curvature_net_force(n_query, kind, m, vol, cn, a_cap, eps_n, dim, out):
+    """The local part of (5z): out[:dim] = sum_i m_i a_cap[i] (the capillary acceleration
+    alone) over fluid i < n_query, out[3] = sum_i V_i |n_i| over those with a reliable normal."""
+    eps2 = eps_n * eps_n
+    for d in range(4):
+        out[d] = 0.0
+    for i in range(n_query):
+        if kind[i] != 0:
+            continue
+        for d in range(dim):
+            out[d] += m[i] * a_cap[i, d]
+        ni2 = 0.0
+        for d in range(dim):
+            ni2 += cn[i, d] * cn[i, d]
+        if ni2 > eps2:
+            out[3] += vol[i] * math.sqrt(ni2)
+
+
+@njit(cache=True, fastmath=False)
+def remove_net_force(n_query, kind, m, vol, cn, net, eps_n, dim, a_out):
+    """(5z): adds -net[:dim] V_i |n_i| / (m_i net[3]) to a_out[i] for fluid i < n_query with a
+    reliable normal; net is the global sum of curvature_net_force's out (net[3] > 0)."""
+    eps2 = eps_n * eps_n
+    inv_w = 1.0 / net[3]
+    for i in range(n_query):
+        if kind[i] != 0:
+            continue
+        ni2 = 0.0
+        for d in range(dim):
+            ni2 += cn[i, d] * cn[i, d]
+        if ni2 <= eps2:
+            continue
+        s = vol[i] * math.sqrt(ni2) * inv_w / m[i]
+        for d in range(dim):
+            a_out[i, d] -= s * net[d]
 
 
 @njit(cache=True, fastmath=False)

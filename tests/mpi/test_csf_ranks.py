@@ -21,7 +21,13 @@ STEPS = 40
 
 
 def _run(comm: Comm, form: str, extra: dict | None = None) -> dict:
-    raw = CASES["static_drop"].build(12, {"end": 1.0, "form": form, **(extra or {})})
+    extra = dict(extra or {})
+    shift = extra.pop("shift", None)
+    raw = CASES["static_drop"].build(12, {"end": 1.0, "form": form, **extra})
+    if shift is not None:  # off the lattice's symmetry centre: the curvature form's net force is not 0
+        circle = {"circle": {"center": [0.5 + shift[0], 0.5 + shift[1]], "radius": 0.25}}
+        raw["fluid"][0]["shape"] = {"difference": [{"all": True}, circle]}
+        raw["fluid"][1]["shape"] = circle
     sim = Simulation(validate(raw), comm)
     for _ in range(STEPS):
         sim.advance(1.0)
@@ -34,6 +40,10 @@ def _run(comm: Comm, form: str, extra: dict | None = None) -> dict:
 @pytest.mark.parametrize("form, extra", [
     ("stress", None),
     ("curvature", None),
+    # off-centre: the zero net force (the default with this form) sums the net force over the
+    # ranks (an Allreduce) before it takes it back; and without it
+    ("curvature", {"shift": (0.013, 0.007)}),
+    ("curvature", {"shift": (0.013, 0.007), "zero_net_force": "0"}),
     # the artificial stress reads p and the normal on ghosts (p_b low enough that it acts)
     ("stress", {"artificial_stress": 0.3, "pb_factor": 0.25}),
     # the smoothed normal reads the colour gradient on ghosts, and its own result ("cs") is

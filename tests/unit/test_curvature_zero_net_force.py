@@ -1,0 +1,69 @@
+"""The csf curvature form's zero net force (interface.zero_net_force, psph/physics/csf.py (5z)).
+
+The curvature form is a body force, sigma kappa_i n_i / rho_i: on a drop placed off the
+lattice's symmetry centre the discrete curvature errors leave a net force, and in a
+periodic box (nothing else to take momentum) the whole fluid starts to move.  With the
+correction the total momentum stays at round-off; the drop's shape is not changed by
+more than the correction's own size.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from psph.config import ConfigError, validate
+from psph.parallel.comm import serial
+from psph.simulation import Simulation
+from psph.validate.cases import CASES
+
+STEPS = 60
+
+
+def _off_centre_drop(opts: dict) -> dict:
+    raw = CASES["static_drop"].build(12, {"end": 1.0, "form": "curvature", **opts})
+    # the case's drop sits on the lattice's symmetry centre (0.5, 0.5); move it by a
+    # fraction of a spacing in both directions (dx = 1/24)
+    circle = {"circle": {"center": [0.5 + 0.013, 0.5 + 0.007], "radius": 0.25}}
+    raw["fluid"][0]["shape"] = {"difference": [{"all": True}, circle]}
+    raw["fluid"][1]["shape"] = circle
+    return raw
+
+
+def _momentum_and_shape(opts: dict):
+    sim = Simulation(validate(_off_centre_drop(opts)), serial())
+    for _ in range(STEPS):
+        sim.advance(1.0)
+    P = sim.P
+    m, v, x = P.real("m"), P.real("v"), P.real("x")
+    mom = (m[:, None] * v).sum(axis=0)
+    scale = float(m.sum() * np.sqrt((v ** 2).sum(axis=1).mean()))
+    drop = P.real("phase") == 1
+    centroid = (m[drop, None] * x[drop]).sum(axis=0) / m[drop].sum()
+    return float(np.abs(mom).max()), scale, centroid
+
+
+def test_off_centre_drop_is_propelled_without_and_not_with_the_correction():
+    p_off, scale_off, c_off = _momentum_and_shape({"zero_net_force": "0"})
+    p_on, scale_on, c_on = _momentum_and_shape({})  # the default with the curvature form
+    assert scale_off > 0.0 and scale_on > 0.0
+    # the uncorrected body force moves the box: a share of the flow's own momentum scale
+    assert p_off > 1e-3 * scale_off, (p_off, scale_off)
+    # corrected: round-off only
+    assert p_on < 1e-12 * scale_on, (p_on, scale_on)
+
+
+def test_zero_net_force_is_refused_with_the_csf_stress_form_and_ignored_by_diffuse():
+    raw = CASES["static_drop"].build(12, {"end": 1.0, "form": "stress", "zero_net_force": "1"})
+    with pytest.raises(ConfigError, match="zero_net_force"):
+        validate(raw)
+    # the diffuse model ignores it (as it does colour_smoothing), so that one scene file
+    # runs with either model
+    raw = CASES["static_drop"].build(12, {"end": 1.0, "model": "diffuse", "zero_net_force": "1"})
+    assert validate(raw)["interface"]["zero_net_force"] is False
+
+
+def test_zero_net_force_defaults_on_with_the_curvature_form_only():
+    cur = validate(CASES["static_drop"].build(12, {"end": 1.0, "form": "curvature"}))
+    sts = validate(CASES["static_drop"].build(12, {"end": 1.0, "form": "stress"}))
+    assert cur["interface"]["zero_net_force"] is True
+    assert sts["interface"]["zero_net_force"] is False
