@@ -90,9 +90,11 @@
 # +4.6 % at N = 12 (the 5 % target met, at the line; angle 39.2 deg at a/H = 1/5), while
 # Taylor's D is exact to O(Ca^3). Not the default: it costs 1.6 x this file's numerics,
 # the DI drop is worse with the quintic (D 0.1421, 36.4 deg), its 3D static drop is 4 %
-# off Laplace, and the curvature form does not conserve momentum: only this file's
-# symmetric drop keeps its net force at zero (an off-centre relaxing drop gains a total
-# momentum of 0.3 M v_rms, session 44). The cubic's
+# off Laplace; the curvature form's net force, which propelled an off-centre drop
+# (session 44), has been taken back from the interface since session 45
+# (interface.zero_net_force, on with that form: total momentum to round-off, this
+# file's centred drop unchanged, an off-centre one drifting less than the stress
+# form's). The cubic's
 # curvature form alone (--set interface.form=curvature) gives D 0.1144 at N = 12, but
 # an angle (41.3 deg) that contradicts that D, and D still falling: not adopted.
 # (interface.form may also map each model to a form: {csf: curvature, diffuse: stress}.)

@@ -70,6 +70,11 @@ def physics_hash(cfg: dict) -> str:
         # is refused by the default and restarts with tension_calibration: false)
         if not (itf.get("tension_calibration") and itf.get("model") == "diffuse" and itf.get("form") == "stress"):
             itf.pop("tension_calibration", None)
+        # interface.zero_net_force (session 45) acts on the csf curvature form only; hashed there
+        # when on (an earlier curvature-form checkpoint, uncorrected, is refused by the default
+        # and restarts with zero_net_force: false; every stress-form checkpoint stays valid)
+        if not (itf.get("zero_net_force") and itf.get("model") == "csf" and itf.get("form") == "curvature"):
+            itf.pop("zero_net_force", None)
         itf.pop("equilibrium_start", None)  # (session 18: the fresh start's colour only, never a restart's)
         # interface.wall_stress (session 32) acts on the diffuse stress form only; hashed there
         # when mirror (earlier checkpoints restart with the walls' own stress)
