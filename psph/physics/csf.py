@@ -307,11 +307,19 @@ def curvature_force(n_query, offsets, nbr, f, x, kind, rho, vol, cn, sigma, eps_
             a_out[i, d] += fac * cn[i, d]
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _reliable_norm(cn, i, dim, eps_n):
+    """|n_i| where the normal is reliable (|n_i| > eps_n, Morris 2000), else 0."""
+    ni2 = 0.0
+    for d in range(dim):
+        ni2 += cn[i, d] * cn[i, d]
+    return math.sqrt(ni2) if ni2 > eps_n * eps_n else 0.0
+
+
 @njit(cache=True, fastmath=False)
 def curvature_net_force(n_query, kind, m, vol, cn, a_cap, eps_n, dim, out):
     """The local part of (5z): out[:dim] = sum_i m_i a_cap[i] (the capillary acceleration
     alone) over fluid i < n_query, out[3] = sum_i V_i |n_i| over those with a reliable normal."""
-    eps2 = eps_n * eps_n
     for d in range(4):
         out[d] = 0.0
     for i in range(n_query):
@@ -319,28 +327,21 @@ def curvature_net_force(n_query, kind, m, vol, cn, a_cap, eps_n, dim, out):
             continue
         for d in range(dim):
             out[d] += m[i] * a_cap[i, d]
-        ni2 = 0.0
-        for d in range(dim):
-            ni2 += cn[i, d] * cn[i, d]
-        if ni2 > eps2:
-            out[3] += vol[i] * math.sqrt(ni2)
+        out[3] += vol[i] * _reliable_norm(cn, i, dim, eps_n)
 
 
 @njit(cache=True, fastmath=False)
 def remove_net_force(n_query, kind, m, vol, cn, net, eps_n, dim, a_out):
     """(5z): adds -net[:dim] V_i |n_i| / (m_i net[3]) to a_out[i] for fluid i < n_query with a
     reliable normal; net is the global sum of curvature_net_force's out (net[3] > 0)."""
-    eps2 = eps_n * eps_n
     inv_w = 1.0 / net[3]
     for i in range(n_query):
         if kind[i] != 0:
             continue
-        ni2 = 0.0
-        for d in range(dim):
-            ni2 += cn[i, d] * cn[i, d]
-        if ni2 <= eps2:
+        ni = _reliable_norm(cn, i, dim, eps_n)
+        if ni == 0.0:
             continue
-        s = vol[i] * math.sqrt(ni2) * inv_w / m[i]
+        s = vol[i] * ni * inv_w / m[i]
         for d in range(dim):
             a_out[i, d] -= s * net[d]
 
