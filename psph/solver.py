@@ -420,7 +420,7 @@ class Solver:
                 local = np.empty(4)
                 csf.curvature_net_force(n_real, A["kind"], A["m"], A["vol"], A["cn"], a_cap, eps_n, m.dim, local)
                 t5 = time.perf_counter()
-                net = self.comm.sum_array(local)
+                net = self.comm.sum_array(local)  # (timed with the halo: the pass's communication)
                 t_halo += time.perf_counter() - t5
                 if net[3] > 0.0:
                     csf.remove_net_force(n_real, A["kind"], A["m"], A["vol"], A["cn"], net, eps_n, m.dim, a_cap)
