@@ -88,7 +88,8 @@
 # (docs/validation.md "Session 43"). Session 44 remeasured the walls for it
 # (--set params.HR=4|5): D = D_inf (1 + 1.6 (a/H)^3), unbounded +10.5 % at N = 10 and
 # +4.6 % at N = 12 (the 5 % target met, at the line; angle 39.2 deg at a/H = 1/5), while
-# Taylor's D is exact to O(Ca^3). Not the default: it costs 1.6 x this file's numerics,
+# Taylor's D is exact to O(Ca^3). Session 45, N = 14 at a/H = 1/5 (mpirun -n 2, 27 min):
+# D 0.1159, 38.55 deg; unbounded +4.4 % (k = 1.83): D no longer falls from 12 to 14. Not the default: it costs 1.6 x this file's numerics,
 # the DI drop is worse with the quintic (D 0.1421, 36.4 deg), its 3D static drop is 4 %
 # off Laplace; the curvature form's net force, which propelled an off-centre drop
 # (session 44), has been taken back from the interface since session 45
