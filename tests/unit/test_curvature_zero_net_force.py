@@ -3,8 +3,7 @@
 The curvature form is a body force, sigma kappa_i n_i / rho_i: on a drop placed off the
 lattice's symmetry centre the discrete curvature errors leave a net force, and in a
 periodic box (nothing else to take momentum) the whole fluid starts to move.  With the
-correction the total momentum stays at round-off; the drop's shape is not changed by
-more than the correction's own size.
+correction the total momentum stays at round-off.
 """
 from __future__ import annotations
 
@@ -29,22 +28,21 @@ def _off_centre_drop(opts: dict) -> dict:
     return raw
 
 
-def _momentum_and_shape(opts: dict):
+def _momentum(opts: dict):
+    """max |sum m v| over the components, and M v_rms (the flow's own momentum scale)."""
     sim = Simulation(validate(_off_centre_drop(opts)), serial())
     for _ in range(STEPS):
         sim.advance(1.0)
     P = sim.P
-    m, v, x = P.real("m"), P.real("v"), P.real("x")
+    m, v = P.real("m"), P.real("v")
     mom = (m[:, None] * v).sum(axis=0)
     scale = float(m.sum() * np.sqrt((v ** 2).sum(axis=1).mean()))
-    drop = P.real("phase") == 1
-    centroid = (m[drop, None] * x[drop]).sum(axis=0) / m[drop].sum()
-    return float(np.abs(mom).max()), scale, centroid
+    return float(np.abs(mom).max()), scale
 
 
 def test_off_centre_drop_is_propelled_without_and_not_with_the_correction():
-    p_off, scale_off, c_off = _momentum_and_shape({"zero_net_force": "0"})
-    p_on, scale_on, c_on = _momentum_and_shape({})  # the default with the curvature form
+    p_off, scale_off = _momentum({"zero_net_force": "0"})
+    p_on, scale_on = _momentum({})  # the default with the curvature form
     assert scale_off > 0.0 and scale_on > 0.0
     # the uncorrected body force moves the box: a share of the flow's own momentum scale
     assert p_off > 1e-3 * scale_off, (p_off, scale_off)
