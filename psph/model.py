@@ -63,6 +63,7 @@ class Model:
     normal_smoothing: bool = False  # csf stress form: the stress's direction from the layer's mean normal
     colour_smoothing: int = 0  # csf: Shepard passes over the colour before its gradient (psph.physics.csf (1s))
     zero_net_force: bool = False  # csf curvature form: the net capillary force taken back (psph.physics.csf (5z))
+    curvature_tangential: bool = True  # csf curvature form: kappa by (4t), else Adami et al.'s (4)
     # Diffuse interface (psph.physics.diffuse); resolved only when interface.model == diffuse.
     eps: float = 0.0  # (m) interface width
     kappa: float = 0.0  # gradient-energy coefficient (N)
@@ -103,7 +104,9 @@ class Model:
             f"{'full (factor %.4g)' % self.viscous_full_factor if self.viscous_full_factor > 0 else 'morris'}; "
             f"phases: {ph}"
             + (f"; surface tension {self.interface} ({self.interface_form} form"
-               f"{', zero net force' if self.zero_net_force else ''}), sigma {self.sigma:g} N/m, "
+               f"{', zero net force' if self.zero_net_force else ''}"
+               f"{', Adami curvature' if self.interface_form == 'curvature' and not self.curvature_tangential else ''}"
+               f"), sigma {self.sigma:g} N/m, "
                f"colour 1: {self.phase_names[self.liquid]}" if self.interface != "none" else "")
             + (f"; Cahn-Hilliard: width {self.eps:g} m, mobility {self.mobility:.4g} m^4/(N s)"
                f"{' (auto)' if self.mobility_auto else ''}, interface time {self.interface_time:.4g} s, "
@@ -161,6 +164,7 @@ def build_model(cfg: dict) -> Model:
                    artificial_stress=float(itf_cfg.get("artificial_stress", 0.0)),
                    normal_smoothing=bool(itf_cfg.get("normal_smoothing", False)),
                    zero_net_force=bool(itf_cfg.get("zero_net_force") or False),
+                   curvature_tangential=itf_cfg.get("curvature_divergence", "tangential") == "tangential",
                    colour_smoothing=int(itf_cfg.get("colour_smoothing", 0)) if itf_cfg["model"] == "csf" else 0)
     if itf_cfg.get("model", "none") == "diffuse":
         itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c, float(rho0.mean())))

@@ -75,6 +75,12 @@ def physics_hash(cfg: dict) -> str:
         # and restarts with zero_net_force: false; every stress-form checkpoint stays valid)
         if not (itf.get("zero_net_force") and itf.get("model") == "csf" and itf.get("form") == "curvature"):
             itf.pop("zero_net_force", None)
+        # interface.curvature_divergence (session 46) acts on the csf curvature form only; hashed
+        # there when tangential, the new default (an earlier curvature-form checkpoint, Adami's
+        # divergence, is refused by the default and restarts with curvature_divergence: adami)
+        if not (itf.get("curvature_divergence") == "tangential" and itf.get("model") == "csf"
+                and itf.get("form") == "curvature"):
+            itf.pop("curvature_divergence", None)
         itf.pop("equilibrium_start", None)  # (session 18: the fresh start's colour only, never a restart's)
         # interface.wall_stress (session 32) acts on the diffuse stress form only; hashed there
         # when mirror (earlier checkpoints restart with the walls' own stress)

@@ -286,6 +286,15 @@ SCHEMA = Section(
                                             "pair pass and halo refresh): the raw gradient's direction scatters "
                                             "by 7-9 degrees on a lattice, which makes the tension 3-4 % weak "
                                             "(docs/model.md)"),
+                "curvature_divergence": Key("choice", default="tangential", choices=("tangential", "adami"),
+                                            doc="csf curvature form (ignored otherwise): the curvature's "
+                                                "discrete divergence of the unit normal. tangential: the "
+                                                "neighbours' separations projected on the particle's tangent "
+                                                "plane, (d-1) in the numerator, exact for a sphere whatever "
+                                                "the width of the layer of reliable normals; adami: Adami, Hu "
+                                                "& Adams 2010's reproducing divergence (the form of sessions "
+                                                "43-45), which the thin layer biases: curvature 3 % (smoothed "
+                                                "colour) to 7 % (sharp) high in 2D (docs/model.md)"),
                 "zero_net_force": Key("bool", default=None, nullable=True,
                                       doc="csf curvature form: take the net capillary force back from the "
                                           "interface particles (by area, one Allreduce per force pass), so that "

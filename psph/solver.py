@@ -416,7 +416,8 @@ class Solver:
             if m.zero_net_force:  # Eq. (5z): the capillary part alone, its global net force taken back
                 a_cap = np.zeros((n_real, a.shape[1]))
                 csf.curvature_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["rho"], A["vol"],
-                                    A["cn"], m.sigma, eps_n, m.dim, a_cap, kappa)
+                                    A["cn"], m.sigma, eps_n, m.dim, a_cap, kappa,
+                                    m.curvature_tangential)
                 local = np.empty(4)
                 csf.curvature_net_force(n_real, A["kind"], A["m"], A["vol"], A["cn"], a_cap, eps_n, m.dim, local)
                 t5 = time.perf_counter()
@@ -427,7 +428,8 @@ class Solver:
                 a[:n_real] += a_cap
             else:
                 csf.curvature_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["rho"], A["vol"],
-                                    A["cn"], m.sigma, eps_n, m.dim, a, kappa)
+                                    A["cn"], m.sigma, eps_n, m.dim, a, kappa,
+                                    m.curvature_tangential)
         fl_r = A["kind"][:n_real] == 0
         amax2 = float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
         self.timers.add("csf", time.perf_counter() - t0 - t_halo)

@@ -77,7 +77,30 @@ of Adami et al. 2010:
                 / sum_j phi_ij V_j |x_ij| |grad_i W_ij|                   (4)
     dv_i/dt += sigma kappa_i n_i / rho_i                                 (5)
 
-phi_ij = 1 when both normals are reliable.  kappa = -div n^ is positive for a
+phi_ij = 1 when both normals are reliable.  (4) is exact for any field whose gradient is
+isotropic when the neighbours fill the kernel's support; but the unit normal's gradient
+is not (grad n^ = (I - n^ n^) / R on a sphere: tangential only), and phi restricts the
+neighbours to the layer of reliable normals, a few rows thick, whose separations lie
+mostly along the interface.  The ratio in (4) then weighs the tangential part of |x_ij|^2
+by more than its isotropic share (d - 1) / d, and kappa comes out high: by 2.8 % with the
+smoothed colour and 7 % with the sharp colour at 40 per diameter in 2D, which is the
+static drop's +2.7 % Laplace error and the oscillating drop's 3-4 % stiff restoring of
+sessions 44-45.  The default (``interface.curvature_divergence: tangential``) divides by
+the separations' tangential part instead:
+
+    kappa_i = (d - 1) sum_j phi_ij V_j (n^_i - n^_j) . grad_i W_ij
+                / sum_j phi_ij V_j |x_ij^t|^2 |grad_i W_ij| / |x_ij|,
+    x_ij^t = x_ij - (n^_i . x_ij) n^_i                                   (4t)
+
+Across concentric layers n^ does not change along the normal, so (n^_i - n^_j) . x_ij =
+x_ij^t . K . x_ij^t (K the curvature tensor) for every neighbour, and (4t) gives the mean of
+the principal curvatures times (d - 1), kappa, however thin the layer (for K isotropic in
+the tangent plane: a sphere or circle; otherwise the tangential separations' anisotropy
+weighs them, as (4) does).  On the 40-per-diameter lattice it gives kappa R = 0.9997
+(smoothed colour) and 0.996 (sharp) against (4)'s 1.028 and 1.070 (docs/validation.md,
+session 46).  ``adami`` keeps (4).
+
+kappa = -div n^ is positive for a
 convex drop of colour 1 (n points into it), so (5) pushes the interface
 inwards and raises the drop's pressure by sigma kappa.  (5) is a body force:
 it does not conserve momentum.  On a closed interface the sharp force has no
@@ -262,8 +285,10 @@ def stress_force(n_query, offsets, nbr, f, x, kind, m, q, dim, a_out):
 
 
 @njit(cache=True, fastmath=False)
-def curvature_force(n_query, offsets, nbr, f, x, kind, rho, vol, cn, sigma, eps_n, dim, a_out, kappa_out):
-    """Eqs. (4)-(5): adds sigma kappa n / rho to a_out[i]; kappa_out[i] (0 if unreliable)."""
+def curvature_force(n_query, offsets, nbr, f, x, kind, rho, vol, cn, sigma, eps_n, dim, a_out, kappa_out,
+                    tangential):
+    """Eqs. (4t) or (4), then (5): adds sigma kappa n / rho to a_out[i]; kappa_out[i] (0 if
+    unreliable).  tangential: (4t), the separations projected on i's tangent plane; else (4)."""
     eps2 = eps_n * eps_n
     for i in range(n_query):
         kappa_out[i] = 0.0
@@ -292,15 +317,19 @@ def curvature_force(n_query, offsets, nbr, f, x, kind, rho, vol, cn, sigma, eps_
             inv_j = 1.0 / math.sqrt(nj2)
             dot = 0.0
             r2 = 0.0
+            rn = 0.0
             for d in range(dim):
                 xd = x[i, d] - x[j, d]
                 dot += (cn[i, d] * inv_i - cn[j, d] * inv_j) * xd
                 r2 += xd * xd
+                rn += cn[i, d] * inv_i * xd
+            if tangential:
+                r2 -= rn * rn  # |x_ij^t|^2: the separation's part in i's tangent plane
             num += vol[j] * dot * fk
             den += vol[j] * r2 * (-fk)  # |x_ij| |grad W_ij| = -F_ij r^2
         if den <= 0.0:
             continue
-        kap = dim * num / den
+        kap = (dim - 1 if tangential else dim) * num / den
         kappa_out[i] = kap
         fac = sigma * kap / rho[i]
         for d in range(dim):

@@ -48,7 +48,8 @@ h_factor 1.5, square drop 1.3, sound_speed=20), end, background_pressure (defaul
 pb_factor sigma / h, pb_factor = 1), sound_speed, cfl, normal_smoothing (csf stress
 form: interface.normal_smoothing), colour_smoothing (csf: interface.colour_smoothing,
 0 the sharp colour of sessions 1-18), zero_net_force (csf curvature form:
-interface.zero_net_force, default on; 0: the uncorrected body force), init_pressure (start with
+interface.zero_net_force, default on; 0: the uncorrected body force), curvature_divergence
+(csf curvature form: tangential, the default, | adami), init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default 1.5), mobility, laplacian (brookshaw | second_derivative),
 relax_time, tension_calibration (0: the uncorrected Korteweg stress), equilibrium_start (0: pure +-1 bulks after the relaxation); artificial_stress (Monaghan's epsilon, stress forms: interface.artificial_stress);
@@ -103,6 +104,8 @@ def _interface(opts, sigma, dx):
         itf["artificial_stress"] = float(opts["artificial_stress"])
     if "normal_smoothing" in opts:
         itf["normal_smoothing"] = _flag(opts["normal_smoothing"])
+    if "curvature_divergence" in opts:
+        itf["curvature_divergence"] = opts["curvature_divergence"]
     if "zero_net_force" in opts:
         itf["zero_net_force"] = _flag(opts["zero_net_force"])
     if "colour_smoothing" in opts:  # (a non-integer goes on to the schema, which names it)
