@@ -1,5 +1,7 @@
 """The n = 2 stiffness of the discrete capillary force (psph/validate/stiffness.py), a static
-measure: prints K / K_exact per model and resolution.
+measure: prints K / K_sharp per model and resolution, K_sharp the same measure's value for
+the exact interface (0.9765 K_exact in 2D, 0.979 in 3D: the amplitudes are finite), and
+K / K_exact as sessions 16-45 reported it.
 
     scripts/in-env python scripts/mode2_stiffness.py --resolution 20 --resolution 40 [--dim 3]
         [--model csf --model diffuse] [--opt KEY=VALUE ...] [--jitter J [--seed S]] [--json F]
@@ -43,8 +45,10 @@ def main():
                 return 2
             r["wall_time_s"] = time.perf_counter() - t0
             out.append(r)
-            print(f"{model:8s} {a.dim}D N = {N:3d}, jitter {a.jitter:g} dx: K / K_exact = {r['stiffness_ratio']:.4f} "
-                  f"(fit residual {r['fit_residual']:.3f}, {r['wall_time_s']:.0f} s)", flush=True)
+            print(f"{model:8s} {a.dim}D N = {N:3d}, jitter {a.jitter:g} dx: K / K_sharp = {r['stiffness_ratio']:.4f} "
+                  f"(fit residual {r['fit_residual']:.3f}; K / K_exact {r['stiffness_ratio_line']:.4f}, as in "
+                  f"sessions 16-45, where the exact interface gives {r['sharp_line']:.4f}; "
+                  f"{r['wall_time_s']:.0f} s)", flush=True)
     if a.json:
         with open(a.json, "w") as f:
             json.dump(out, f, indent=1)

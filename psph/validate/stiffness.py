@@ -23,7 +23,16 @@ with the exact sharp-interface stiffness (surface energy E = sigma (area), volum
 The amplitude is taken from the discrete drop (its phase for csf, C > -1 weighted by
 (1 + C) / 2 for diffuse): d = sum V q / (pi R^4) in 2D, sum V q / (16 pi R^5 / 15) in 3D,
 q = x^2 - y^2 (the second moment of r = R (1 + d f) to first order in d).  K is the
-least-squares slope of Q against d over d in [-0.1, 0.1]; `stiffness_ratio` = K / K_exact.
+least-squares slope of Q against d over d in [-0.1, 0.1], and `stiffness_ratio` = K / K_sharp,
+K_sharp the same fit's slope for the exact interface at the same amplitudes.
+
+Why not K / K_exact (sessions 16-45, kept as `stiffness_ratio_line`): Q(d) is not linear at
+these amplitudes, for the exact interface too.  Its power on u is Q = -sigma dA/dtau =
+sigma oint (n_x^2 - n_y^2) dS (the surface's rate of area change under u, div u = 0;
+sharp_power below), and through the straight-line fit over [-0.1, 0.1] the exact interface
+comes out at K_sharp = 0.9765 (2D) / 0.979 (3D) of K_exact (`sharp_line`): every stiffness of
+sessions 16-45 was low by that much (session 46).  A cubic fit would remove it for the
+exact interface (0.9996) but doubles the discrete drop's lattice noise at 20 per diameter.
 The diffuse model's colour is relaxed at frozen particles first (as in every diffuse scene).
 """
 from __future__ import annotations
@@ -44,6 +53,48 @@ def _shape(R: float, d: float, dim: int) -> dict:
 
 def exact_stiffness(R: float, sigma: float, dim: int) -> float:
     return 3.0 * math.pi * sigma * R if dim == 2 else 64.0 * math.pi * sigma * R * R / 15.0
+
+
+def sharp_power(R: float, d: float, dim: int, n: int = 400) -> tuple[float, float]:
+    """(Q / sigma, d_moment) of the exact interface r = R (1 + d f): the capillary force's power
+    on u, Q = sigma oint (n_x^2 - n_y^2) dS (= -sigma dA/dtau), and the amplitude as the
+    discrete measure takes it, the second moment int q dV over pi R^4 (2D) / 16 pi R^5 / 15
+    (3D).  Midpoint quadrature in the polar (2D: 50 n points) or spherical angles (n x 2n)."""
+    if dim == 2:
+        t = (np.arange(50 * n) + 0.5) * (2.0 * math.pi / (50 * n))
+        dt = 2.0 * math.pi / (50 * n)
+        r = R * (1.0 + d * np.cos(2.0 * t))
+        rp = -2.0 * R * d * np.sin(2.0 * t)
+        xp, yp = rp * np.cos(t) - r * np.sin(t), rp * np.sin(t) + r * np.cos(t)  # tangent dx/dt
+        ds = np.hypot(xp, yp)
+        Q = float(((yp ** 2 - xp ** 2) / ds).sum() * dt)  # (n = (yp, -xp) / ds)
+        return Q, float((np.cos(2.0 * t) * r ** 4 / 4.0).sum() * dt / (math.pi * R ** 4))
+    t = (np.arange(n) + 0.5) * (math.pi / n)
+    p = (np.arange(2 * n) + 0.5) * (math.pi / n)
+    T, P = np.meshgrid(t, p, indexing="ij")
+    dA = (math.pi / n) ** 2
+    st, ct, sp, cp = np.sin(T), np.cos(T), np.sin(P), np.cos(P)
+    r = R * (1.0 + d * st ** 2 * np.cos(2.0 * P))
+    r_t = R * d * 2.0 * st * ct * np.cos(2.0 * P)
+    r_p = -2.0 * R * d * st ** 2 * np.sin(2.0 * P)
+    # x_t x x_p = r^2 sin t e_r - r r_t sin t e_t - r r_p e_p
+    a_r, a_t, a_p = r * r * st, -r * r_t * st, -r * r_p
+    Nx = a_r * st * cp + a_t * ct * cp - a_p * sp
+    Ny = a_r * st * sp + a_t * ct * sp + a_p * cp
+    Nz = a_r * ct - a_t * st
+    Q = float(((Nx ** 2 - Ny ** 2) / np.sqrt(Nx ** 2 + Ny ** 2 + Nz ** 2)).sum() * dA)
+    mom = float((r ** 5 / 5.0 * st ** 3 * np.cos(2.0 * P)).sum() * dA)
+    return Q, mom / (16.0 * math.pi * R ** 5 / 15.0)
+
+
+def _fit_stiffness(de, Q):
+    """(K, relative residual): the slope of the least-squares line Q = -K d + Q0."""
+    de, Q = np.asarray(de, dtype=float), np.asarray(Q, dtype=float)
+    A = np.vstack([de, np.ones_like(de)]).T
+    coef, *_ = np.linalg.lstsq(A, Q, rcond=None)
+    resid = float(np.sqrt(np.mean((Q - A @ coef) ** 2)))
+    K = -float(coef[0])
+    return K, resid / (abs(K) * max(abs(de).max(), 1e-300))
 
 
 def _capillary_acceleration(N: int, d: float, opts: dict, dim: int, R: float, side: float,
@@ -138,7 +189,7 @@ def laplace_integral(N: int, opts: dict | None = None, dim: int = 2) -> dict:
 def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2,
                     amplitudes=tuple(np.linspace(-0.1, 0.1, 9)), jitter: float = 0.0,
                     seed: int = 0) -> dict:
-    """K / K_exact of the capillary force (docstring above) for the model and form in
+    """K / K_sharp of the capillary force (docstring above) for the model and form in
     opts (the two-phase cases' options: model, form, h_factor, kernel, width, ...).
     jitter (csf): rms displacement of the fluid particles off the lattice, in dx, the same
     draw (seed) for every amplitude (_capillary_acceleration)."""
@@ -150,12 +201,12 @@ def mode2_stiffness(N: int, opts: dict | None = None, dim: int = 2,
     Q = np.array([r[0] for r in rows])
     de = np.array([r[1] for r in rows])
     sigma = rows[0][2]
-    A = np.vstack([de, np.ones_like(de)]).T
-    (slope, offset), *_ = np.linalg.lstsq(A, Q, rcond=None)
-    K = -float(slope)
+    K, resid = _fit_stiffness(de, Q)
     K_exact = exact_stiffness(R, sigma, dim)
-    resid = float(np.sqrt(np.mean((Q - A @ [slope, offset]) ** 2)))
-    return {"stiffness_ratio": K / K_exact, "K": K, "K_exact": K_exact,
-            "fit_residual": resid / (abs(K) * max(abs(de).max(), 1e-300)),
+    sharp = [sharp_power(R, d, dim) for d in amplitudes]
+    K_sharp, _ = _fit_stiffness([s[1] for s in sharp], [sigma * s[0] for s in sharp])
+    return {"stiffness_ratio": K / K_sharp, "K": K, "K_sharp": K_sharp, "K_exact": K_exact,
+            "stiffness_ratio_line": K / K_exact, "sharp_line": K_sharp / K_exact,
+            "fit_residual": resid,
             "amplitudes": de.tolist(), "power": Q.tolist(), "N": N, "dim": dim, "options": opts,
             "jitter": jitter, "seed": seed}

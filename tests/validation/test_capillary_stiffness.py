@@ -1,14 +1,15 @@
 """The n = 2 stiffness of the discrete capillary force (psph/validate/stiffness.py): the
 anisotropic part of the force, which restores a deformed drop, against the sharp
-interface's K = 3 pi sigma R (2D) / 64 pi sigma R^2 / 15 (3D).
+interface's K = 3 pi sigma R (2D) / 64 pi sigma R^2 / 15 (3D), through the same
+finite-amplitude measure (stiffness_ratio = K / K_sharp; session 46: sessions 16-45
+divided by K_exact, which the exact interface itself gives as 0.9765 / 0.979).
 
 The Laplace tests check only the isotropic part (a round drop's pressure jump); a form that
 lost or mis-scaled its n n term would pass them and fail these.  Bounds are the measured
 values (docs/validation.md "Stiffness of the capillary force") with room for the lattice's
 sampling noise (fit residual ~2-3 % at N = 20), not the 3 % of the oscillating-drop target:
-the point is that each form restores the mode with about sigma's stiffness, and that the
-measure itself is normalised right (the curvature form, an independent discretisation,
-comes out near 1).
+the point is that each form restores the mode with about sigma's stiffness.  That the measure
+itself is normalised right is checked on the exact interface (sharp_power), not on a form.
 """
 import pytest
 
@@ -34,30 +35,53 @@ def test_the_exact_stiffness_is_the_surface_energy_of_a_degree_two_deformation()
     assert K == pytest.approx(exact_stiffness(R, 1.0, 2), rel=1e-3)
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_measure_on_the_exact_interface_reduces_to_the_surface_energy_at_small_amplitude(dim):
+    # sharp_power's Q = sigma oint (n_x^2 - n_y^2) dS (the rate of area change under u) is an
+    # independent route to K: its small-amplitude slope must be exact_stiffness's
+    import numpy as np
+
+    from psph.validate.stiffness import sharp_power
+
+    R, d = 0.2, 1e-3
+    (qp, mp), (qm, mm) = sharp_power(R, d, dim), sharp_power(R, -d, dim)
+    assert mp == pytest.approx(d, rel=1e-3) and mm == pytest.approx(-d, rel=1e-3)
+    assert -(qp - qm) / (mp - mm) == pytest.approx(exact_stiffness(R, 1.0, dim), rel=1e-4)
+    # at the measure's amplitudes (|d| <= 0.1) Q(d) bends: the straight-line fit of the exact
+    # interface is 0.9765 (2D) / 0.979 (3D) of K, the normalisation stiffness_ratio divides by
+    r = mode2_stiffness(6 if dim == 2 else 4, {"model": "csf"}, dim=dim, amplitudes=tuple(np.linspace(-0.1, 0.1, 9)))
+    assert r["sharp_line"] == pytest.approx(0.9765 if dim == 2 else 0.979, abs=1.5e-3), r["sharp_line"]
+    assert r["stiffness_ratio"] == pytest.approx(r["stiffness_ratio_line"] / r["sharp_line"], rel=1e-12)
+
+
 def test_csf_stress_form_restores_a_2d_deformation_with_about_sigmas_stiffness():
     r = mode2_stiffness(20, {"model": "csf"})
-    # measured with the cases' quintic at 1.725 dx and the default smoothed colour (session
-    # 19): 0.943 (N = 40: 0.957); the sharp colour: 0.943 (0.935); the cubic spline at
-    # 1.5 dx of sessions 1-15: 0.953 (0.950)
-    assert 0.88 < r["stiffness_ratio"] < 1.02, r
+    # measured with the cases' quintic at 1.725 dx and the default smoothed colour
+    # (session 46's normalisation): 0.966 (N = 40: 0.980, 80: 0.980); the sharp colour 0.957
+    # at N = 40 (sessions 16-45 reported these 2.4 % lower, against K_exact)
+    assert 0.90 < r["stiffness_ratio"] < 1.03, r
 
 
-def test_csf_curvature_form_gives_the_sharp_stiffness_which_checks_the_measure():
-    # (the sharp colour: the smoothed one's wider band gives the curvature form 0.964)
+def test_csf_curvature_form_restores_with_about_sigmas_stiffness_and_adamis_divergence_overshoots():
+    # (4t), the default: measured 0.968 (sharp colour; N = 40: 0.978, 80: 0.977); Adami's (4)
+    # reads the curvature high in the thin layer (csf.py) and gives 1.038 (N = 40: 1.049)
     r = mode2_stiffness(20, {"model": "csf", "form": "curvature", "colour_smoothing": "0"})
-    assert 0.95 < r["stiffness_ratio"] < 1.10, r  # measured 1.014 (cubic at 1.5 dx: 1.029)
+    assert 0.92 < r["stiffness_ratio"] < 1.03, r
+    a = mode2_stiffness(20, {"model": "csf", "form": "curvature", "colour_smoothing": "0",
+                             "curvature_divergence": "adami"})
+    assert a["stiffness_ratio"] > r["stiffness_ratio"] + 0.04, (a, r)
 
 
 def test_diffuse_stress_form_restores_a_2d_deformation():
     r = mode2_stiffness(20, {"model": "diffuse"})
-    assert 0.80 < r["stiffness_ratio"] < 1.0, r  # measured 0.879, eps = 1.5 dx (cubic: 0.876)
+    assert 0.85 < r["stiffness_ratio"] < 1.02, r  # measured 0.952 (N = 40: 1.006), eps = 1.5 dx
 
 
 def test_csf_stress_form_restores_a_3d_deformation():
     r = mode2_stiffness(10, {"model": "csf"}, dim=3)
-    # measured 0.829 with the default smoothed colour (its band is wide against R at 10 per
-    # diameter), 0.884 with the sharp colour; quintic 1.8 dx (cubic 1.5 dx, sharp: 0.900)
-    assert 0.82 < r["stiffness_ratio"] < 1.02, r
+    # measured 0.846 with the default smoothed colour (its band is wide against R at 10 per
+    # diameter), 0.903 with the sharp colour; quintic 1.8 dx
+    assert 0.83 < r["stiffness_ratio"] < 1.03, r
 
 
 def test_an_option_the_measure_does_not_read_is_refused():
@@ -93,7 +117,7 @@ def test_the_smoothed_normal_keeps_the_stress_form_momentum_conserving_and_stiff
     assert np.abs((m[:, None] * a[fl]).sum(axis=0)).max() < 1e-12 * np.abs(m[:, None] * a[fl]).sum()
     raw = mode2_stiffness(40, QUINTIC)["stiffness_ratio"]
     smooth = mode2_stiffness(40, {**QUINTIC, "normal_smoothing": "1"})["stiffness_ratio"]
-    assert smooth > raw + 0.01, (raw, smooth)  # measured 0.935 -> 0.965
+    assert smooth > raw + 0.01, (raw, smooth)  # measured 0.957 -> 0.988
 
 
 def test_the_disordered_measure_reduces_to_the_lattice_one():
@@ -107,11 +131,12 @@ def test_the_disordered_measure_reduces_to_the_lattice_one():
 
 
 def test_a_disordered_arrangement_still_restores_the_drop_with_about_sigmas_stiffness():
-    # particles 0.2 dx (rms) off the lattice: measured 0.941 / 0.916 / 0.915 for seeds 0-2
-    # (the lattice: 0.943); one evaluation with the disorder's pressure forces left in gives
-    # K / K_exact = -18.9 with a fit residual of 0.98 (measured, session 39)
+    # particles 0.2 dx (rms) off the lattice: measured (K / K_exact, session 39) 0.941 / 0.916 /
+    # 0.915 for seeds 0-2 (the lattice: 0.943), / 0.9765 for K / K_sharp (seed 1: 0.938); one
+    # evaluation with the disorder's pressure forces left in gives K / K_exact = -18.9 with a
+    # fit residual of 0.98
     r = mode2_stiffness(20, {"model": "csf"}, jitter=0.2, seed=1)
-    assert 0.85 < r["stiffness_ratio"] < 0.97, r
+    assert 0.87 < r["stiffness_ratio"] < 0.99, r
 
 
 def test_the_jitter_is_refused_where_the_two_evaluations_would_differ():
