@@ -19,7 +19,7 @@ to hold against Taylor's unbounded small-Ca value, printed beside it.
 
 The runs must differ only in the gap (params.HR); the script refuses a set
 whose other params differ (Ca, lam, N, LR, WR, hf), or whose numerics do (the
-interface model and form, the kernel): the wall factor k depends on them
+interface model and form, the kernel, the csf curvature form's divergence): the wall factor k depends on them
 (session 44: k = 1.57 with the quintic and the curvature form, 1.86 with the
 cubic and the stress form).
 """
@@ -64,7 +64,12 @@ def _load(run: Path, t0: float, t1: float) -> dict:
     return {
         "run": str(run), "model": cfg["interface"]["model"],
         "numerics": {"form": cfg["interface"].get("form"),
-                     "kernel": cfg.get("resolution", {}).get("kernel")},
+                     "kernel": cfg.get("resolution", {}).get("kernel"),
+                     # the csf curvature form's divergence (session 46; a run of an earlier
+                     # version has no key and used Adami's)
+                     **({"curvature_divergence": cfg["interface"].get("curvature_divergence", "adami")}
+                        if cfg["interface"]["model"] == "csf" and cfg["interface"].get("form") == "curvature"
+                        else {})},
         "params": {k: p[k] for k in _SAME if k in p}, "aH": float(p["a"]) / float(p["H"]),
         "D_taylor": float(p["D_taylor"]), "theta_taylor": float(p["theta_taylor"]),
         "samples": int(sel.sum()), "t_end": float(t.max()) * G,

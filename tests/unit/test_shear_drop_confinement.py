@@ -18,12 +18,13 @@ spec.loader.exec_module(sdc)
 D_INF, K = 0.12, 2.5
 
 
-def _run(tmp_path, HR, N=10, model="csf", t_end=3.0, form="stress", kernel="cubic_spline"):
-    run = tmp_path / f"H{HR}_N{N}_{model}_{form}_{kernel}"
+def _run(tmp_path, HR, N=10, model="csf", t_end=3.0, form="stress", kernel="cubic_spline", divergence=None):
+    run = tmp_path / f"H{HR}_N{N}_{model}_{form}_{kernel}_{divergence}"
     run.mkdir()
+    itf = {"model": model, "form": form, **({"curvature_divergence": divergence} if divergence else {})}
     p = {"Ca": 0.1, "Re": 0.1, "lam": 1.0, "N": N, "LR": 6.0, "WR": 4.0, "hf": 1.5, "a": 1.0, "G": 1.0,
          "H": float(HR), "HR": HR, "D_taylor": 0.109375, "theta_taylor": 38.73}
-    (run / "config.resolved.yaml").write_text(yaml.safe_dump({"params": p, "interface": {"model": model, "form": form},
+    (run / "config.resolved.yaml").write_text(yaml.safe_dump({"params": p, "interface": itf,
                                                                       "resolution": {"kernel": kernel}}))
     t = np.arange(0.0, t_end + 1e-9, 0.02)
     D = D_INF * (1 + K / HR ** 3) * (1 - np.exp(-3 * t)) * (1 + 0.01 * np.sin(7 * t))  # a rise, a wobble
@@ -63,6 +64,16 @@ def test_runs_with_other_numerics_are_refused(tmp_path, capsys, other):
     b, _, _ = _run(tmp_path, 5, **other)
     assert sdc.main([str(a), str(b)]) == 2
     assert "differs" in capsys.readouterr().err
+
+
+def test_curvature_form_runs_with_other_divergences_are_refused(tmp_path, capsys):
+    # session 46's tangential divergence against a run of an earlier version (no key: Adami's)
+    a, _, _ = _run(tmp_path, 3, form="curvature", divergence="tangential")
+    b, _, _ = _run(tmp_path, 5, form="curvature")
+    assert sdc.main([str(a), str(b)]) == 2
+    assert "differs" in capsys.readouterr().err
+    c, _, _ = _run(tmp_path, 5, form="curvature", divergence="tangential")
+    assert sdc.main([str(a), str(c)]) == 0
 
 
 def test_a_window_beyond_the_run_is_an_error(tmp_path):
