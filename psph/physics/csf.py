@@ -96,7 +96,10 @@ Across concentric layers n^ does not change along the normal, so (n^_i - n^_j) .
 x_ij^t . K . x_ij^t (K the curvature tensor) for every neighbour, and (4t) gives the mean of
 the principal curvatures times (d - 1), kappa, however thin the layer (for K isotropic in
 the tangent plane: a sphere or circle; otherwise the tangential separations' anisotropy
-weighs them, as (4) does).  On the 40-per-diameter lattice it gives kappa R = 0.9997
+weighs them, as (4) does).  Where the neighbours lie mostly along the normal instead (a
+tip, a neck: the tangential sum would be small and kappa spike), the denominator is held at
+no less than the isotropic share (d - 1)/d of the full sum, where (4t) equals (4).  On the
+40-per-diameter lattice it gives kappa R = 0.9997
 (smoothed colour) and 0.996 (sharp) against (4)'s 1.028 and 1.070 (docs/validation.md,
 session 46).  ``adami`` keeps (4).
 
@@ -302,6 +305,7 @@ def curvature_force(n_query, offsets, nbr, f, x, kind, rho, vol, cn, sigma, eps_
         inv_i = 1.0 / math.sqrt(ni2)
         num = 0.0
         den = 0.0
+        den_full = 0.0
         for k in range(offsets[i], offsets[i + 1]):
             j = nbr[k]
             if kind[j] != 0:
@@ -323,13 +327,17 @@ def curvature_force(n_query, offsets, nbr, f, x, kind, rho, vol, cn, sigma, eps_
                 dot += (cn[i, d] * inv_i - cn[j, d] * inv_j) * xd
                 r2 += xd * xd
                 rn += cn[i, d] * inv_i * xd
-            if tangential:
-                r2 -= rn * rn  # |x_ij^t|^2: the separation's part in i's tangent plane
             num += vol[j] * dot * fk
-            den += vol[j] * r2 * (-fk)  # |x_ij| |grad W_ij| = -F_ij r^2
-        if den <= 0.0:
+            den_full += vol[j] * r2 * (-fk)  # |x_ij| |grad W_ij| = -F_ij r^2
+            den += vol[j] * (r2 - rn * rn) * (-fk)  # |x_ij^t|^2: the separation's part in i's tangent plane
+        if den_full <= 0.0:
             continue
-        kap = (dim - 1 if tangential else dim) * num / den
+        if tangential:
+            # (4t), never below the isotropic share (d-1)/d of the full sum: where the
+            # neighbours lie along the normal (a tip, a neck) it falls back to (4)
+            kap = (dim - 1) * num / max(den, (dim - 1) / dim * den_full)
+        else:
+            kap = dim * num / den_full
         kappa_out[i] = kap
         fac = sigma * kap / rho[i]
         for d in range(dim):

@@ -82,3 +82,23 @@ def test_curvature_divergence_is_hashed_where_it_acts():
                                                      "curvature_divergence": "adami"}))
     assert physics_hash(cur) != physics_hash(old(cur))
     assert physics_hash(adami) == physics_hash(old(cur))
+
+
+def test_neighbours_along_the_normal_fall_back_to_adamis_divergence():
+    """(4t)'s tangential sum vanishes where every neighbour lies along i's normal (a tip, a
+    neck); its denominator is then held at the isotropic share (d - 1)/d of the full sum,
+    where (4t) equals (4): a finite curvature, Adami's, not a spike."""
+    x = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0]])
+    cn = np.array([[10.0, 0.0], [10.0, 3.0], [10.0, -1.0]])  # normals along x, tilted apart
+    offsets = np.array([0, 2, 2, 2])
+    nbr = np.array([1, 2])
+    f = np.array([-0.5, -0.5])  # grad_i W_ij = F_ij x_ij, F < 0
+    kind = np.zeros(3, dtype=np.int64)
+    rho, vol = np.ones(3), np.ones(3)
+    out = {}
+    for tangential in (True, False):
+        kappa, acc = np.zeros(3), np.zeros((3, 2))
+        csf.curvature_force(1, offsets, nbr, f, x, kind, rho, vol, cn, 1.0, 0.01, 2, acc, kappa, tangential)
+        out[tangential] = kappa[0]
+    assert np.isfinite(out[True]) and out[False] != 0.0
+    assert out[True] == pytest.approx(out[False], rel=1e-12)

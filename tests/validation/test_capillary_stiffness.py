@@ -74,7 +74,7 @@ def test_csf_curvature_form_restores_with_about_sigmas_stiffness_and_adamis_dive
 
 def test_diffuse_stress_form_restores_a_2d_deformation():
     r = mode2_stiffness(20, {"model": "diffuse"})
-    assert 0.85 < r["stiffness_ratio"] < 1.02, r  # measured 0.952 (N = 40: 1.006), eps = 1.5 dx
+    assert 0.85 < r["stiffness_ratio"] < 1.02, r  # measured 0.952 (N = 40: 1.021), eps = 1.5 dx
 
 
 def test_csf_stress_form_restores_a_3d_deformation():
