@@ -99,6 +99,12 @@
 # curvature form alone (--set interface.form=curvature) gives D 0.1144 at N = 12, but
 # an angle (41.3 deg) that contradicts that D, and D still falling: not adopted.
 # (interface.form may also map each model to a form: {csf: curvature, diffuse: stress}.)
+# Session 46: every curvature-form figure above used Adami et al.'s curvature
+# divergence, whose curvature is ~4 % high in 3D at 10-14 per diameter (docs/model.md
+# CSF departure 9). With the tangential divergence, the form's default since then,
+# N = 12 gives D 0.1322 (a/H = 1/3) / 0.1261 (1/5): unbounded +13.8 % over Taylor,
+# worse than this file's stress form (+6.2 %); --set
+# interface.curvature_divergence=adami reproduces sessions 43-45.
 # Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10) keep elongating
 # (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
