@@ -9,8 +9,6 @@ tangential part and is exact for a circle or sphere however thin the layer.
 """
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import pytest
 
@@ -69,19 +67,16 @@ def test_curvature_divergence_is_hashed_where_it_acts():
     default and restarts with curvature_divergence: adami."""
     from psph.run import physics_hash
 
-    def old(cfg):
-        c = copy.deepcopy(cfg)
-        del c["interface"]["curvature_divergence"]
-        return c
+    from .interface_hash import hash_without
 
     sts = validate(CASES["static_drop"].build(12, {"end": 1.0, "form": "stress"}))
-    assert physics_hash(sts) == physics_hash(old(sts))
+    assert physics_hash(sts) == hash_without(sts, "curvature_divergence")
     cur = validate(CASES["static_drop"].build(12, {"end": 1.0, "form": "curvature"}))
     assert cur["interface"]["curvature_divergence"] == "tangential"
     adami = validate(CASES["static_drop"].build(12, {"end": 1.0, "form": "curvature",
                                                      "curvature_divergence": "adami"}))
-    assert physics_hash(cur) != physics_hash(old(cur))
-    assert physics_hash(adami) == physics_hash(old(cur))
+    assert physics_hash(cur) != hash_without(cur, "curvature_divergence")
+    assert physics_hash(adami) == hash_without(cur, "curvature_divergence")
 
 
 def test_neighbours_along_the_normal_fall_back_to_adamis_divergence():

@@ -71,18 +71,13 @@ def test_zero_net_force_is_hashed_where_it_acts():
     """A checkpoint of an earlier version (no key) restarts where the physics did not change:
     every stress-form run; an uncorrected curvature-form run is refused by the new default
     and restarts with zero_net_force: false."""
-    import copy
-
     from psph.run import physics_hash
 
-    def old(cfg):
-        c = copy.deepcopy(cfg)
-        del c["interface"]["zero_net_force"]
-        return c
+    from .interface_hash import hash_without
 
     sts = validate(CASES["static_drop"].build(12, {"end": 1.0, "form": "stress"}))
-    assert physics_hash(sts) == physics_hash(old(sts))
+    assert physics_hash(sts) == hash_without(sts, "zero_net_force")
     cur = validate(CASES["static_drop"].build(12, {"end": 1.0, "form": "curvature"}))
     free = validate(CASES["static_drop"].build(12, {"end": 1.0, "form": "curvature", "zero_net_force": "0"}))
-    assert physics_hash(cur) != physics_hash(old(cur))
-    assert physics_hash(free) == physics_hash(old(cur))
+    assert physics_hash(cur) != hash_without(cur, "zero_net_force")
+    assert physics_hash(free) == hash_without(cur, "zero_net_force")
