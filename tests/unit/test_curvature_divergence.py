@@ -13,32 +13,14 @@ import numpy as np
 import pytest
 
 from psph.config import validate
-from psph.parallel.comm import serial
 from psph.physics import csf
-from psph.simulation import Simulation
-from psph.solver import pair_wf_into
 from psph.validate.cases import CASES
+from psph.validate.lattice_curvature import mean_curvature
 
 
 def _mean_curvature(case: str, N: int, opts: dict, tangential: bool) -> float:
-    """kappa R, the curvature averaged over the interface (weights V_i |n_i|, the
-    particles' share of its area) times the drop's radius, on the case's lattice after
-    one step (the colour gradient n is the solver's own)."""
-    sim = Simulation(validate(CASES[case].build(N, {"end": 1.0, "form": "curvature", **opts})), serial())
-    sim.advance(sim.t + 1e-9)  # one step: n current on real and ghost particles
-    P, S, m = sim.P, sim.solver, sim.model
-    S.begin_step(P, rebuild=True)
-    A, n = P.arrays, P.n_real
-    w, f = np.empty(S.nbr.shape[0]), np.empty(S.nbr.shape[0])
-    pair_wf_into(m.kid, m.dim, m.h, A["x"], S.offsets, S.nbr, n, w, f)
-    kappa, acc = np.zeros(n), np.zeros((n, m.dim))
-    eps_n = csf.NORMAL_EPS / m.h
-    csf.curvature_force(n, S.offsets, S.nbr, f, A["x"], A["kind"], A["rho"], A["vol"], A["cn"], 1.0, eps_n,
-                        m.dim, acc, kappa, tangential)
-    nn = np.sqrt((A["cn"][:n] ** 2).sum(axis=1))
-    rel = (A["kind"][:n] == 0) & (nn > eps_n)
-    wgt = A["vol"][:n][rel] * nn[rel]
-    return float((wgt * kappa[rel]).sum() / wgt.sum()) * 0.25  # both static drops have R = 0.25
+    """kappa R averaged over the interface (psph/validate/lattice_curvature.py)."""
+    return mean_curvature(case, N, opts, tangential)
 
 
 @pytest.mark.parametrize("colour", ["0", "1"])  # the sharp colour; the cases' one Shepard pass
