@@ -11,16 +11,16 @@ sampling noise (fit residual ~2-3 % at N = 20), not the 3 % of the oscillating-d
 the point is that each form restores the mode with about sigma's stiffness.  That the measure
 itself is normalised right is checked on the exact interface (sharp_power), not on a form.
 """
+import math
+
+import numpy as np
 import pytest
 
+from psph.kernels.smoothing import quintic_w
 from psph.validate.stiffness import exact_stiffness, mode2_stiffness
 
 
 def test_the_exact_stiffness_is_the_surface_energy_of_a_degree_two_deformation():
-    import math
-
-    import numpy as np
-
     # 2D: perimeter of r = R (1 + d cos 2t) at fixed area, numerically: E = sigma L, K = d^2E/dd^2
     R, d = 0.2, 1e-3
     t = np.linspace(0.0, 2 * math.pi, 20001)[:-1]
@@ -80,8 +80,29 @@ def test_diffuse_stress_form_restores_a_2d_deformation():
 def test_csf_stress_form_restores_a_3d_deformation():
     r = mode2_stiffness(10, {"model": "csf"}, dim=3)
     # measured 0.846 with the default smoothed colour (its band is wide against R at 10 per
-    # diameter), 0.903 with the sharp colour; quintic 1.8 dx
+    # diameter), 0.902 with the sharp colour; quintic 1.8 dx
     assert 0.83 < r["stiffness_ratio"] < 1.03, r
+
+
+def test_the_3d_curvature_form_is_softened_by_its_kernel_passes():
+    """Each kernel pass over the interface smooths the n = 2 deformation like a Gaussian of the
+    kernel's second moment sigma_W^2 = 0.2074 h^2 (quintic, 3D): its amplitude by
+    1 - l(l+1) sigma_W^2 / 2R^2 = 1 - 3 sigma_W^2 / R^2.  The curvature form takes two (the colour
+    gradient, the normal's divergence), so its deficit grows as h^2 (docs/validation.md,
+    Session 47 §1: at N = 12, 6.3 / 14.2 % at 1.5 / 2.2 dx, ratio 2.24 for (2.2/1.5)^2 = 2.15),
+    and the colour's Shepard pass costs one more (5.7 points at 1.8 dx; one pass: 5.6)."""
+    r = (np.arange(4000) + 0.5) * (2.0 / 4000)  # support 2h, h = 1
+    shell = np.array([quintic_w(q, 1.0, 3) for q in r]) * 4 * np.pi * r ** 2 * (2.0 / 4000)
+    assert shell.sum() == pytest.approx(1.0, rel=1e-5)
+    sigma_w2 = float((shell * r ** 2).sum() / 3)  # per direction, in h^2: 0.2074
+    N, R = 12, 6.0  # R in spacings
+    sharp = {"model": "csf", "form": "curvature", "colour_smoothing": "0"}
+    k15, k18, k22 = (mode2_stiffness(N, {**sharp, "h_factor": hf}, dim=3)["stiffness_ratio"]
+                     for hf in ("1.5", "1.8", "2.2"))
+    assert (1 - k22) / (1 - k15) == pytest.approx((2.2 / 1.5) ** 2, rel=0.25), (k15, k22)
+    smooth = mode2_stiffness(N, {"model": "csf", "form": "curvature"}, dim=3)["stiffness_ratio"]
+    one_pass = 3 * sigma_w2 * (1.8 / R) ** 2
+    assert k18 - smooth == pytest.approx(one_pass, abs=0.015), (k18, smooth, one_pass)
 
 
 def test_an_option_the_measure_does_not_read_is_refused():
