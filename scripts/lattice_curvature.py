@@ -7,25 +7,17 @@ up to a minute in 3D at N = 20.
         [--opt colour_smoothing=0] [--json F]
 """
 import argparse
-import json
 import sys
 
+from measure_cli import add_measure_args, measure_opts, write_json
 from psph.validate.lattice_curvature import mean_curvature
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--resolution", type=int, action="append", help="particles per diameter (repeatable)")
-    ap.add_argument("--dim", type=int, default=2, choices=(2, 3))
-    ap.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE")
-    ap.add_argument("--json")
+    add_measure_args(ap)
     a = ap.parse_args()
-    bad = [kv for kv in a.opt if "=" not in kv]
-    if bad:
-        ap.error(f"--opt takes KEY=VALUE, got {bad[0]!r}")
-    if any(N < 4 for N in a.resolution or []):
-        ap.error("--resolution must be at least 4 particles per diameter")
-    opts = dict(kv.split("=", 1) for kv in a.opt)
+    opts = measure_opts(ap, a)
     case = "static_drop" if a.dim == 2 else "static_drop_3d"
     out = []
     for N in a.resolution or [16, 20, 24, 30, 40]:
@@ -38,9 +30,7 @@ def main():
                     "exact": a.dim - 1.0})
         print(f"{case} N = {N:3d} {opts}: kappa R / {a.dim - 1} = {t / (a.dim - 1):.4f} (tangential), "
               f"{ad / (a.dim - 1):.4f} (Adami)", flush=True)
-    if a.json:
-        with open(a.json, "w") as f:
-            json.dump(out, f, indent=1)
+    write_json(a, out)
 
 
 if __name__ == "__main__":

@@ -11,29 +11,21 @@ rms J dx before the measure (a disordered arrangement, as a flow leaves it); the
 force is then the difference of two evaluations with sigma and 2 sigma.
 """
 import argparse
-import json
 import sys
 import time
 
+from measure_cli import add_measure_args, measure_opts, write_json
 from psph.validate.stiffness import mode2_stiffness
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--resolution", type=int, action="append", help="particles per diameter (repeatable)")
+    add_measure_args(ap)
     ap.add_argument("--model", action="append", choices=("csf", "diffuse"))
-    ap.add_argument("--dim", type=int, default=2, choices=(2, 3))
-    ap.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--jitter", type=float, default=0.0, help="rms displacement off the lattice, in dx (csf)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--json")
     a = ap.parse_args()
-    bad = [kv for kv in a.opt if "=" not in kv]
-    if bad:
-        ap.error(f"--opt takes KEY=VALUE, got {bad[0]!r}")
-    if any(N < 4 for N in a.resolution or []):
-        ap.error("--resolution must be at least 4 particles per diameter")
-    opts = dict(kv.split("=", 1) for kv in a.opt)
+    opts = measure_opts(ap, a)
     out = []
     for model in a.model or ["csf", "diffuse"]:
         for N in a.resolution or [20, 40]:
@@ -49,9 +41,7 @@ def main():
                   f"(fit residual {r['fit_residual']:.3f}; K / K_exact {r['stiffness_ratio_line']:.4f}, as in "
                   f"sessions 16-45, where the exact interface gives {r['sharp_line']:.4f}; "
                   f"{r['wall_time_s']:.0f} s)", flush=True)
-    if a.json:
-        with open(a.json, "w") as f:
-            json.dump(out, f, indent=1)
+    write_json(a, out)
 
 
 if __name__ == "__main__":
