@@ -103,7 +103,8 @@
 # divergence, whose curvature is ~4 % high in 3D at 10-14 per diameter (docs/model.md
 # CSF departure 9). With the tangential divergence, the form's default since then,
 # N = 12 gives D 0.1322 (a/H = 1/3) / 0.1261 (1/5): unbounded +13.8 % over Taylor,
-# worse than this file's stress form (+6.2 %); --set
+# worse than this file's stress form (+6.2 %), and N = 14 (session 47) 0.1338 / 0.1274,
+# unbounded +14.8 %: no closer; --set
 # interface.curvature_divergence=adami reproduces sessions 43-45.
 # Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10) keep elongating
 # (D 0.59 / 0.63, no breakup): no steady shape at this
