@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from psph.kernels.smoothing import quintic_w
-from psph.validate.stiffness import exact_stiffness, mode2_stiffness
+from psph.validate.stiffness import exact_stiffness, mode2_stiffness, sharp_power
 
 
 def test_the_exact_stiffness_is_the_surface_energy_of_a_degree_two_deformation():
@@ -39,10 +39,6 @@ def test_the_exact_stiffness_is_the_surface_energy_of_a_degree_two_deformation()
 def test_the_measure_on_the_exact_interface_reduces_to_the_surface_energy_at_small_amplitude(dim):
     # sharp_power's Q = sigma oint (n_x^2 - n_y^2) dS (the rate of area change under u) is an
     # independent route to K: its small-amplitude slope must be exact_stiffness's
-    import numpy as np
-
-    from psph.validate.stiffness import sharp_power
-
     R, d = 0.2, 1e-3
     (qp, mp), (qm, mm) = sharp_power(R, d, dim), sharp_power(R, -d, dim)
     assert mp == pytest.approx(d, rel=1e-3) and mm == pytest.approx(-d, rel=1e-3)
@@ -129,8 +125,6 @@ def test_the_raw_colour_gradient_makes_the_laplace_jump_weak_and_the_smoothed_no
 
 
 def test_the_smoothed_normal_keeps_the_stress_form_momentum_conserving_and_stiffer():
-    import numpy as np
-
     from psph.validate import stiffness as st
 
     sim, fl, a = st._capillary_acceleration(20, 0.05, {**QUINTIC, "normal_smoothing": "1"}, 2, 0.2, 1.0)
