@@ -19,7 +19,8 @@ Time-step limits (DESIGN.md §4), the minimum is taken and its name reported:
     acoustic  cfl h / (c_max + |v|_max)          (Eq. 11 without the viscous part)
     viscous   f_v h^2 / nu_max
     force     f_a sqrt(h / |a|_max)
-    capillary 0.25 sqrt(rho_mean h^3 / (2 pi sigma))  (only with interface.model != none)
+    capillary 0.25 sqrt(rho_mean h^3 / (2 pi sigma))  (only with interface.model != none;
+              with interface.curvature_widths h = h1 and sigma x a, csf (5w))
     cahn_hilliard  f_ch 2 / (M (4 beta lam + 4 kappa lam^2))  (diffuse only; lam: the
               Gershgorin radius of the SPH Laplacian, psph.physics.diffuse.time_step_limit)
     dt_max    from the config
@@ -66,7 +67,10 @@ def time_step(model: Model, vmax: float, amax: float, ch_lambda: float = 0.0,
         "dt_max": model.dt_max,
     }
     if model.interface != "none":  # Brackbill et al. (1992) capillary-wave limit (DESIGN.md §4)
-        limits["capillary"] = 0.25 * math.sqrt(model.rho_mean * model.h ** 3 / (2.0 * math.pi * model.sigma))
+        h_c, sigma_c = model.h, model.sigma
+        if model.curvature_h:  # two-width curvature (csf (5w)): the narrow width's waves, tension x a
+            h_c, sigma_c = min(h_c, model.curvature_h[0]), sigma_c * model.curvature_weights[0]
+        limits["capillary"] = 0.25 * math.sqrt(model.rho_mean * h_c ** 3 / (2.0 * math.pi * sigma_c))
     if model.interface == "diffuse" and not model.ch_subcycled:  # (sub-cycled: its own steps)
         from .physics.diffuse import time_step_limit
 

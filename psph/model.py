@@ -64,6 +64,11 @@ class Model:
     colour_smoothing: int = 0  # csf: Shepard passes over the colour before its gradient (psph.physics.csf (1s))
     zero_net_force: bool = False  # csf curvature form: the net capillary force taken back (psph.physics.csf (5z))
     curvature_tangential: bool = True  # csf curvature form: kappa by (4t), else Adami et al.'s (4)
+    # csf curvature form, interface.curvature_widths: the two smoothing lengths (m) of the
+    # two-width curvature and their weights (a, -b) (psph.physics.csf (5w)); () = one width, h
+    curvature_h: tuple = ()
+    curvature_weights: tuple = ()
+    interface_support: float = 0.0  # (m) the widest curvature width's support (0: none beyond h's)
     # Diffuse interface (psph.physics.diffuse); resolved only when interface.model == diffuse.
     eps: float = 0.0  # (m) interface width
     kappa: float = 0.0  # gradient-energy coefficient (N)
@@ -93,6 +98,12 @@ class Model:
     def nu_max(self) -> float:
         return float((self.mu / self.rho0).max())
 
+    @property
+    def halo_radius(self) -> float:
+        """The ghosts' reach: the widest support any pass needs (the scene's, or the two-width
+        curvature's wider one, csf (5w)), plus the neighbour lists' skin."""
+        return max(self.support, self.interface_support) + self.skin
+
     def summary(self) -> str:
         ph = ", ".join(
             f"{n} (rho0 {r:g} kg/m^3, mu {m:g} Pa s, c {c:.4g} m/s)"
@@ -106,6 +117,7 @@ class Model:
             + (f"; surface tension {self.interface} ({self.interface_form} form"
                f"{', zero net force' if self.zero_net_force else ''}"
                f"{', Adami curvature' if self.interface_form == 'curvature' and not self.curvature_tangential else ''}"
+               f"{', two-width curvature h ' + ' / '.join(f'{v:g}' for v in self.curvature_h) + ' m' if self.curvature_h else ''}"
                f"), sigma {self.sigma:g} N/m, "
                f"colour 1: {self.phase_names[self.liquid]}" if self.interface != "none" else "")
             + (f"; Cahn-Hilliard: width {self.eps:g} m, mobility {self.mobility:.4g} m^4/(N s)"
@@ -166,6 +178,12 @@ def build_model(cfg: dict) -> Model:
                    zero_net_force=bool(itf_cfg.get("zero_net_force") or False),
                    curvature_tangential=itf_cfg.get("curvature_divergence", "tangential") == "tangential",
                    colour_smoothing=int(itf_cfg.get("colour_smoothing", 0)) if itf_cfg["model"] == "csf" else 0)
+        cw = itf_cfg.get("curvature_widths")
+        if cw is not None and itf_cfg["model"] == "csf":  # (psph.physics.csf (5w); schema: curvature form)
+            h1, h2 = float(cw[0]) * dx, float(cw[1]) * dx
+            a = h2 * h2 / (h2 * h2 - h1 * h1)
+            itf.update(curvature_h=(h1, h2), curvature_weights=(a, 1.0 - a),
+                       interface_support=kinfo.support * h2)
     if itf_cfg.get("model", "none") == "diffuse":
         itf.update(_diffuse_parameters(itf_cfg, dim, dx, h, kinfo.kid, support, t, c, float(rho0.mean())))
     sh = cfg.get("shifting") or {}

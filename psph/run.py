@@ -81,6 +81,10 @@ def physics_hash(cfg: dict) -> str:
         if not (itf.get("curvature_divergence") == "tangential" and itf.get("model") == "csf"
                 and itf.get("form") == "curvature"):
             itf.pop("curvature_divergence", None)
+        # interface.curvature_widths (session 48) acts on the csf curvature form only; hashed
+        # there when set (every earlier checkpoint has one width and stays valid)
+        if not (itf.get("curvature_widths") and itf.get("model") == "csf" and itf.get("form") == "curvature"):
+            itf.pop("curvature_widths", None)
         itf.pop("equilibrium_start", None)  # (session 18: the fresh start's colour only, never a restart's)
         # interface.wall_stress (session 32) acts on the diffuse stress form only; hashed there
         # when mirror (earlier checkpoints restart with the walls' own stress)

@@ -47,6 +47,13 @@ SMOOTHED_NORMAL_FIELDS = (
 )
 
 
+# Field of the second width's colour gradient (interface.curvature_widths, csf curvature form) only.
+WIDE_NORMAL_FIELDS = (
+    FieldSpec("cn2", np.dtype(np.float64), VECTOR, "1/m",
+              "colour gradient at the wider of the two curvature widths (psph/physics/csf.py, Eq. 5w)"),
+)
+
+
 # Field of the smoothed colour (interface.colour_smoothing, csf) only.
 SMOOTHED_COLOUR_FIELDS = (
     FieldSpec("cc", np.dtype(np.float64), 0, "", "Shepard-smoothed colour whose gradient is the normal "
@@ -79,8 +86,8 @@ VISCOUS_FULL_FIELDS = (
 
 # Every optional field above: the names output.fields may take (a scene has the ones its
 # model needs, model_fields).
-OPTIONAL_FIELDS = (INTERFACE_FIELDS + SMOOTHED_NORMAL_FIELDS + SMOOTHED_COLOUR_FIELDS + DIFFUSE_FIELDS
-                   + TRANSPORT_FIELDS + VISCOUS_FULL_FIELDS)
+OPTIONAL_FIELDS = (INTERFACE_FIELDS + SMOOTHED_NORMAL_FIELDS + SMOOTHED_COLOUR_FIELDS + WIDE_NORMAL_FIELDS
+                   + DIFFUSE_FIELDS + TRANSPORT_FIELDS + VISCOUS_FULL_FIELDS)
 
 
 def model_fields(model: Model) -> tuple:
@@ -90,7 +97,8 @@ def model_fields(model: Model) -> tuple:
         extra = extra + VISCOUS_FULL_FIELDS
     if model.interface == "csf":
         return (INTERFACE_FIELDS + (SMOOTHED_NORMAL_FIELDS if model.normal_smoothing else ())
-                + (SMOOTHED_COLOUR_FIELDS if model.colour_smoothing > 0 else ()) + extra)
+                + (SMOOTHED_COLOUR_FIELDS if model.colour_smoothing > 0 else ())
+                + (WIDE_NORMAL_FIELDS if model.curvature_h else ()) + extra)
     if model.interface == "diffuse":
         return DIFFUSE_FIELDS + extra
     return extra

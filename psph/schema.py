@@ -295,6 +295,15 @@ SCHEMA = Section(
                                                 "& Adams 2010's reproducing divergence (the form of sessions "
                                                 "43-45), which the thin layer biases: curvature 3 % (smoothed "
                                                 "colour) to 7 % (sharp) high in 2D (docs/model.md)"),
+                "curvature_widths": Key("list", default=None, nullable=True, item=Key("float", gt=0), unit="dx",
+                                        doc="csf curvature form (ignored by diffuse): two smoothing lengths "
+                                            "[h1, h2], h1 < h2, in units of dx, for a two-width curvature: the "
+                                            "colour gradient and curvature are computed with the scene's kernel "
+                                            "at each, and the force is sigma (a kappa1 n1 - b kappa2 n2), "
+                                            "a = h2^2/(h2^2 - h1^2), b = a - 1, which cancels the (h/R)^2 "
+                                            "softening of a deformation by the two kernel passes (3D: 1.24 "
+                                            "(h/R)^2, docs/model.md). The neighbour list and halo widen to h2's "
+                                            "support. null: one width, the scene's h"),
                 "zero_net_force": Key("bool", default=None, nullable=True,
                                       doc="csf curvature form: take the net capillary force back from the "
                                           "interface particles (by area, one Allreduce per force pass), so that "
@@ -521,6 +530,9 @@ def physical_checks(cfg: dict, ctx) -> None:
         raise ctx.error(("interface", "normal_smoothing"), "acts on the csf stress form; interface.model is 'none'")
     if itf["model"] == "none" and itf["zero_net_force"]:
         raise ctx.error(("interface", "zero_net_force"), "acts on the csf curvature form; interface.model is 'none'")
+    if itf["model"] == "none" and itf["curvature_widths"] is not None:
+        raise ctx.error(("interface", "curvature_widths"), "acts on the csf curvature form; interface.model is "
+                                                          "'none'")
     if itf["model"] == "none" and itf["artificial_stress"] > 0.0:
         raise ctx.error(("interface", "artificial_stress"), "acts on an interface's tension; interface.model is "
                                                            "'none' (set model csf or diffuse, or leave it at 0)")
@@ -546,6 +558,14 @@ def physical_checks(cfg: dict, ctx) -> None:
             raise ctx.error(("interface", "zero_net_force"), f"acts on the csf curvature form only (the stress "
                                                             f"form conserves momentum pair by pair); "
                                                             f"interface.form is '{itf['form']}'")
+        if itf["curvature_widths"] is not None and itf["model"] == "csf":
+            cw = itf["curvature_widths"]
+            if itf["form"] != "curvature":
+                raise ctx.error(("interface", "curvature_widths"), f"acts on the csf curvature form only; "
+                                                                  f"interface.form is '{itf['form']}'")
+            if len(cw) != 2 or not cw[0] < cw[1]:
+                raise ctx.error(("interface", "curvature_widths"), f"must be two smoothing lengths [h1, h2] "
+                                                                  f"in units of dx with h1 < h2, got {cw!r}")
         if itf["artificial_stress"] > 0.0 and itf["form"] != "stress":
             raise ctx.error(("interface", "artificial_stress"), f"acts on the stress form's tension only; "
                                                                f"interface.form is '{itf['form']}'")

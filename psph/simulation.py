@@ -56,7 +56,7 @@ class Simulation:
         self.domain = scene.domain
         self.n_fluid0, self.n_wall0 = scene.n_fluid, scene.n_wall
         self.open_faces = scene.open_faces
-        self.radius = m.support + m.skin
+        self.radius = m.halo_radius
         axis = cfg["parallel"]["axis"]
         x_build = None  # (restart: the checkpointed run's last list build, for restore_build)
         if particles is None:

@@ -84,13 +84,15 @@ class Solver:
 
         self.model = model
         self.comm = comm
-        self.halo = Halo(comm, domain, decomp, radius=model.support + model.skin)
+        self.halo = Halo(comm, domain, decomp, radius=model.halo_radius)
         self.has_walls = has_walls
         self.relax_shift = 0.0  # (relax_colour: the bulk colour's equilibrium shift)
         self.w0 = float(kernel_w(model.kid, 0.0, model.h, model.dim))
         self.timers = Timers()
         self.offsets = None
         self.nbr = None
+        self.offsets_c = None  # the two-width curvature's interface rows (csf (5w)), else None
+        self.nbr_c = None
         self.x_build = None
         self._generation = None  # Particles.generation the list was built for
         self._pending = False  # a rebuild inside a step (no migration): rebuild next step
@@ -98,6 +100,9 @@ class Solver:
         self.n_builds = 0  # builds at the start of a step (with migration)
         self.n_steps = 0  # steps begun (begin_step), for steps per build
         self._wbuf = np.empty(0)
+        self._wbuf_c = np.empty((2, 0))  # pair values at the two curvature widths (csf (5w))
+        self._fbuf_c = np.empty((2, 0))
+        self._t_halo = 0.0  # (_surface_tension: its halo time so far)
         self._rbuf = np.empty(0)
         self.w_dx = float(kernel_w(model.kid, model.dx, model.h, model.dim))  # W at the lattice spacing
         self.w0 = float(kernel_w(model.kid, 0.0, model.h, model.dim))  # W(0), the self term
@@ -111,8 +116,8 @@ class Solver:
             self.refresh_state.append("rho")
         self.refresh_walls = ["p", "rho", "vol", "vv"]
         # Surface tension: the colour C is constant (the phase) and copied at build;
-        # the colour gradient is refreshed between its two passes.
-        self.refresh_csf = ["cn"] if model.interface == "csf" else []
+        # the colour gradient is refreshed between its two passes (each width's: csf (5w)).
+        self.refresh_csf = (["cn", "cn2"] if model.curvature_h else ["cn"]) if model.interface == "csf" else []
         self.diffuse = model.interface == "diffuse"
         self.ch_lambda = 0.0  # Gershgorin radius of the SPH Laplacian, last evaluation (diffuse)
         self.nu_mixture = 0.0  # largest mu_i / rho_i of the real fluid particles, last evaluation (diffuse)
@@ -140,9 +145,21 @@ class Solver:
         t0 = time.perf_counter()
         self.halo.build(P)
         t1 = time.perf_counter()
-        self.offsets, self.nbr = build_neighbour_list(
-            P.arrays["x"], P.n_real, P.n, self.model.support + self.model.skin
-        )
+        m = self.model
+        self.offsets, self.nbr = build_neighbour_list(P.arrays["x"], P.n_real, P.n, m.support + m.skin)
+        if m.curvature_h:  # csf (5w): the interface's rows at the wide width's support
+            from .physics import csf
+
+            A, n_real = P.arrays, P.n_real
+            off, nbr = build_neighbour_list(A["x"], n_real, P.n, m.interface_support + m.skin)
+            keep, grown = np.empty(n_real), np.empty(n_real)
+            csf.sees_other_colour(n_real, off, nbr, A["kind"], A["C"], keep)
+            for _ in range(m.colour_smoothing):  # each Shepard pass reaches one support further
+                A["cc"][:n_real] = keep  # (cc as scratch: every evaluation recomputes it first)
+                self.halo.refresh(P, ["cc"])
+                csf.dilate(n_real, off, nbr, A["kind"], A["cc"], grown)
+                keep, grown = grown, keep
+            self.offsets_c, self.nbr_c = csf.interface_rows(n_real, off, nbr, A["kind"], keep)
         self.x_build = P.real("x").copy()
         self._generation = P.generation
         self._pending = False
@@ -374,36 +391,17 @@ class Solver:
         A = P.arrays
         n_real = P.n_real
         t0 = time.perf_counter()
-        colour = A["C"]
-        t_halo = 0.0
-        if m.colour_smoothing > 0:  # Eq. (1s): the normal from the Shepard-smoothed colour
-            npair = self.nbr.shape[0]
-            cc = A["cc"]
-            src = colour
-            tmp = np.empty(n_real)
-            for _ in range(m.colour_smoothing):
-                csf.smooth_colour(n_real, self.offsets, self.nbr, self._wbuf[:npair], A["kind"], A["vol"], src,
-                                  self.w0, tmp)
-                cc[:n_real] = tmp
-                th = time.perf_counter()
-                self.halo.refresh(P, ["cc"])
-                t_halo += time.perf_counter() - th
-                src = cc
-            colour = cc
-        csf.colour_gradient(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], colour, A["rho"], A["vol"],
-                            m.dim, A["cn"])
-        t1 = time.perf_counter()
-        self.halo.refresh(P, self.refresh_csf)
-        t_halo += time.perf_counter() - t1
+        npair = self.nbr.shape[0]
+        self._t_halo = 0.0
         if m.interface_form == "stress":
+            self._colour_normal(P, self.offsets, self.nbr, self._wbuf[:npair], f, self.w0, "cn")
             cn = A["cn"]
             if m.normal_smoothing:  # Eq. (2'): the stress's direction from the layer's mean gradient
-                npair = self.nbr.shape[0]
                 csf.smooth_normals(n_real, self.offsets, self.nbr, self._wbuf[:npair], A["kind"], A["vol"], cn,
                                    self.w0, m.dim, A["cs"])
                 t4 = time.perf_counter()
                 self.halo.refresh(P, ["cs"])
-                t_halo += time.perf_counter() - t4
+                self._t_halo += time.perf_counter() - t4
                 cn = A["cs"]
             q = np.empty((P.n, 3, 3))
             csf.volume_stress(P.n, A["kind"], A["vol"], cn, m.sigma, m.dim, q)
@@ -412,29 +410,76 @@ class Solver:
                 self._artificial_stress(P, f, A["cn"], m.sigma, True, a)
         else:
             kappa = np.empty(n_real)
-            eps_n = csf.NORMAL_EPS / m.h
-            if m.zero_net_force:  # Eq. (5z): the capillary part alone, its global net force taken back
-                a_cap = np.zeros((n_real, a.shape[1]))
-                csf.curvature_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["rho"], A["vol"],
-                                    A["cn"], m.sigma, eps_n, m.dim, a_cap, kappa,
+            # one width (the scene's h and its pair values), or (5w) the two of
+            # interface.curvature_widths, each with its own kernel values on the (wider) list
+            if m.curvature_h:
+                offsets, nbr = self.offsets_c, self.nbr_c
+                nc = nbr.shape[0]
+                if self._wbuf_c.shape[1] < nc:
+                    self._wbuf_c = np.empty((2, int(nc * 1.2) + 16))
+                    self._fbuf_c = np.empty((2, int(nc * 1.2) + 16))
+                widths = []
+                for k, (hk, coef) in enumerate(zip(m.curvature_h, m.curvature_weights)):
+                    wk, fk = self._wbuf_c[k, :nc], self._fbuf_c[k, :nc]
+                    tk = time.perf_counter()
+                    pair_wf_into(m.kid, m.dim, hk, A["x"], offsets, nbr, n_real, wk, fk)
+                    self.timers.add("kernel", time.perf_counter() - tk)
+                    w0k = float(kernel_w(m.kid, 0.0, hk, m.dim))
+                    widths.append((hk, coef, wk, fk, w0k, "cn" if k == 0 else "cn2"))
+            else:
+                offsets, nbr = self.offsets, self.nbr
+                widths = [(m.h, 1.0, self._wbuf[:npair], f, self.w0, "cn")]
+            a_cap = np.zeros((n_real, a.shape[1])) if (m.zero_net_force or m.curvature_h) else a
+            for hk, coef, wk, fk, w0k, name in widths:
+                self._colour_normal(P, offsets, nbr, wk, fk, w0k, name)
+                csf.curvature_force(n_real, offsets, nbr, fk, A["x"], A["kind"], A["rho"], A["vol"],
+                                    A[name], m.sigma * coef, csf.NORMAL_EPS / hk, m.dim, a_cap, kappa,
                                     m.curvature_tangential)
+            if m.zero_net_force:  # Eq. (5z): the capillary part alone, its global net force taken back
+                eps_n = csf.NORMAL_EPS / widths[0][0]
                 local = np.empty(4)
                 csf.curvature_net_force(n_real, A["kind"], A["m"], A["vol"], A["cn"], a_cap, eps_n, m.dim, local)
                 t5 = time.perf_counter()
                 net = self.comm.sum_array(local)  # (timed with the halo: the pass's communication)
-                t_halo += time.perf_counter() - t5
+                self._t_halo += time.perf_counter() - t5
                 if net[3] > 0.0:
                     csf.remove_net_force(n_real, A["kind"], A["m"], A["vol"], A["cn"], net, eps_n, m.dim, a_cap)
+            if a_cap is not a:
                 a[:n_real] += a_cap
-            else:
-                csf.curvature_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["rho"], A["vol"],
-                                    A["cn"], m.sigma, eps_n, m.dim, a, kappa,
-                                    m.curvature_tangential)
         fl_r = A["kind"][:n_real] == 0
         amax2 = float((a[fl_r] ** 2).sum(axis=1).max()) if fl_r.any() else 0.0
-        self.timers.add("csf", time.perf_counter() - t0 - t_halo)
-        self.timers.add("halo", t_halo)
+        self.timers.add("csf", time.perf_counter() - t0 - self._t_halo)
+        self.timers.add("halo", self._t_halo)
         return amax2
+
+    def _colour_normal(self, P: Particles, offsets, nbr, w: np.ndarray, f: np.ndarray, w0: float,
+                       name: str) -> None:
+        """Eq. (1) (after (1s)'s Shepard passes when interface.colour_smoothing) on the list
+        (offsets, nbr) with its pair values w, f of one smoothing length into the field `name`,
+        refreshed on ghosts."""
+        from .physics import csf
+
+        m = self.model
+        A = P.arrays
+        n_real = P.n_real
+        colour = A["C"]
+        if m.colour_smoothing > 0:  # Eq. (1s): the normal from the Shepard-smoothed colour
+            cc = A["cc"]
+            src = colour
+            tmp = np.empty(n_real)
+            for _ in range(m.colour_smoothing):
+                csf.smooth_colour(n_real, offsets, nbr, w, A["kind"], A["vol"], src, w0, tmp)
+                cc[:n_real] = tmp
+                th = time.perf_counter()
+                self.halo.refresh(P, ["cc"])
+                self._t_halo += time.perf_counter() - th
+                src = cc
+            colour = cc
+        csf.colour_gradient(n_real, offsets, nbr, f, A["x"], A["kind"], colour, A["rho"], A["vol"],
+                            m.dim, A[name])
+        t1 = time.perf_counter()
+        self.halo.refresh(P, [name])
+        self._t_halo += time.perf_counter() - t1
 
     def _artificial_stress(self, P: Particles, f: np.ndarray, grad: np.ndarray, coef: float, per_length: bool,
                            a: np.ndarray) -> None:

@@ -103,6 +103,27 @@ no less than the isotropic share (d - 1)/d of the full sum, where (4t) equals (4
 (smoothed colour) and 0.996 (sharp) against (4)'s 1.028 and 1.070 (docs/validation.md,
 session 46).  ``adami`` keeps (4).
 
+Two widths (``interface.curvature_widths: [h1, h2]``, in dx; default off).  Each kernel pass
+over the interface, the colour gradient (1) and the normal's divergence (4t), smooths a
+deformation of degree l like a Gaussian of the kernel's second moment sigma_W^2 (quintic,
+3D: 0.2074 h^2), its amplitude by 1 - l (l + 1) sigma_W^2 / (2 R^2): the n = 2 restoring of
+(5) is short by 1.24 (h/R)^2 in 3D (docs/validation.md, session 47; 10 % at 12 per diameter
+and 1.8 dx).  The option computes (1), (4t) and (5) at both smoothing lengths with the
+scene's kernel and combines them as one Richardson step in h^2,
+
+    dv_i/dt += sigma (a kappa1_i n1_i - b kappa2_i n2_i) / rho_i,
+    a = h2^2 / (h2^2 - h1^2),  b = a - 1                                  (5w)
+
+(a h1^2 - b h2^2 = 0: the passes' (h/R)^2 terms cancel, a - b = 1 keeps the force's
+magnitude).  Both terms run on a second list at h2's support, which keeps only the rows
+of particles that see the other colour (interface_rows; the halo reaches h2's support);
+the rest of the step keeps the scene's h and list.  (5z) acts on the sum, weighted by the
+first width's |n1|.  The capillary time-step limit takes h1 and a sigma.  In 3D, h = 1.5 /
+2.2 dx, the n = 2 stiffness is within 4 % of the sharp interface's at every N from 10 to 24
+(one width at 1.8 dx: 0.84-0.96); but the Laplace jump's integral, whose (h/R)^2 term the
+one width has with the opposite sign, comes out 2-3 % low (a lattice residual the one
+width's term had offset).  In 2D it gains nothing (the lattice residual dominates there).
+
 kappa = -div n^ is positive for a
 convex drop of colour 1 (n points into it), so (5) pushes the interface
 inwards and raises the drop's pressure by sigma kappa.  (5) is a body force:
@@ -172,6 +193,69 @@ def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
             n_out[i, 1] = a1 * inv
         if dim > 2:
             n_out[i, 2] = a2 * inv
+
+
+@njit(cache=True, fastmath=False)
+def sees_other_colour(n_query, offsets, nbr, kind, C, out):
+    """out[i] = 1 for the fluid i < n_query with a fluid neighbour of the other colour, else 0."""
+    for i in range(n_query):
+        out[i] = 0.0
+        if kind[i] != 0:
+            continue
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] == 0 and C[j] != C[i]:
+                out[i] = 1.0
+                break
+
+
+@njit(cache=True, fastmath=False)
+def dilate(n_query, offsets, nbr, kind, mark, out):
+    """out[i] = 1 for the fluid i < n_query that are marked or have a marked fluid neighbour
+    (mark current on ghosts), else 0."""
+    for i in range(n_query):
+        out[i] = 0.0
+        if kind[i] != 0:
+            continue
+        if mark[i] != 0.0:
+            out[i] = 1.0
+            continue
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] == 0 and mark[j] != 0.0:
+                out[i] = 1.0
+                break
+
+
+@njit(cache=True, fastmath=False)
+def interface_rows(n_query, offsets, nbr, kind, keep):
+    """The two-width curvature's list (5w): from a list built at the wide width's support plus
+    the skin, the fluid neighbours of the i < n_query with keep[i] != 0; every other row is
+    left empty.  With keep from sees_other_colour the passes of (1), (4t) and (5) give exactly
+    0 on an empty row (no colour difference within the support for as long as the list is
+    valid: the skin covers the particles' motion), so they cost only the interface's rows;
+    each Shepard pass (1s) reaches one support further, one dilate per pass (Solver.prepare).
+    Returns (offsets, nbr)."""
+    count = np.zeros(n_query + 1, dtype=np.int64)
+    for i in range(n_query):
+        if keep[i] == 0.0:
+            continue
+        for k in range(offsets[i], offsets[i + 1]):
+            if kind[nbr[k]] == 0:
+                count[i + 1] += 1
+    for i in range(n_query):
+        count[i + 1] += count[i]
+    out = np.empty(count[n_query], dtype=nbr.dtype)
+    for i in range(n_query):
+        if keep[i] == 0.0:
+            continue
+        p = count[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] == 0:
+                out[p] = j
+                p += 1
+    return count, out
 
 
 @njit(cache=True, fastmath=False)

@@ -49,7 +49,8 @@ pb_factor sigma / h, pb_factor = 1), sound_speed, cfl, normal_smoothing (csf str
 form: interface.normal_smoothing), colour_smoothing (csf: interface.colour_smoothing,
 0 the sharp colour of sessions 1-18), zero_net_force (csf curvature form:
 interface.zero_net_force, default on; 0: the uncorrected body force), curvature_divergence
-(csf curvature form: tangential, the default, | adami), init_pressure (start with
+(csf curvature form: tangential, the default, | adami), curvature_widths (csf curvature
+form: "h1,h2" in dx, interface.curvature_widths, the two-width curvature), init_pressure (start with
 the Laplace pressure inside the drop; default off); diffuse only: width (in
 units of dx, default 1.5), mobility, laplacian (brookshaw | second_derivative),
 relax_time, tension_calibration (0: the uncorrected Korteweg stress), equilibrium_start (0: pure +-1 bulks after the relaxation); artificial_stress (Monaghan's epsilon, stress forms: interface.artificial_stress);
@@ -108,6 +109,12 @@ def _interface(opts, sigma, dx):
         itf["curvature_divergence"] = opts["curvature_divergence"]
     if "zero_net_force" in opts:
         itf["zero_net_force"] = _flag(opts["zero_net_force"])
+    if "curvature_widths" in opts:  # "h1,h2" in units of dx (a malformed value goes on to the schema)
+        v = opts["curvature_widths"]
+        try:
+            itf["curvature_widths"] = [float(t) for t in str(v).split(",")]
+        except ValueError:
+            itf["curvature_widths"] = v
     if "colour_smoothing" in opts:  # (a non-integer goes on to the schema, which names it)
         v = opts["colour_smoothing"]
         itf["colour_smoothing"] = int(v) if isinstance(v, str) and v.strip().isdigit() else v

@@ -44,6 +44,9 @@ def _run(comm: Comm, form: str, extra: dict | None = None) -> dict:
     # ranks (an Allreduce) before it takes it back; and without it
     ("curvature", {"shift": (0.013, 0.007)}),
     ("curvature", {"shift": (0.013, 0.007), "zero_net_force": "0"}),
+    # the two-width curvature: its interface rows at the wider support, whose ghosts the halo
+    # must reach, and a second colour gradient ("cn2") refreshed there
+    ("curvature", {"shift": (0.013, 0.007), "curvature_widths": "1.5,2.2"}),
     # the artificial stress reads p and the normal on ghosts (p_b low enough that it acts)
     ("stress", {"artificial_stress": 0.3, "pb_factor": 0.25}),
     # the smoothed normal reads the colour gradient on ghosts, and its own result ("cs") is

@@ -101,6 +101,17 @@ def test_the_3d_curvature_form_is_softened_by_its_kernel_passes():
     assert k18 - smooth == pytest.approx(one_pass, abs=0.015), (k18, smooth, one_pass)
 
 
+def test_the_two_width_curvature_cancels_the_kernel_passes_softening_in_3d():
+    """interface.curvature_widths (csf (5w)): sigma (a kappa1 n1 - b kappa2 n2) at h1 = 1.5 and
+    h2 = 2.2 dx, a = h2^2 / (h2^2 - h1^2), cancels the two passes' (h/R)^2 deficit of the test
+    above: at N = 12 the one width's 0.899 (1.8 dx) becomes 1.005 (docs/validation.md, Session
+    48 §1), what remains being the lattice's ~2 % scatter between resolutions (N = 10-24:
+    0.959-1.011)."""
+    sharp = {"model": "csf", "form": "curvature", "colour_smoothing": "0"}
+    two = mode2_stiffness(12, {**sharp, "curvature_widths": "1.5,2.2"}, dim=3)["stiffness_ratio"]
+    assert abs(two - 1.0) < 0.03, two
+
+
 def test_an_option_the_measure_does_not_read_is_refused():
     with pytest.raises(ValueError, match="widht"):
         mode2_stiffness(8, {"model": "csf", "widht": "2"})
