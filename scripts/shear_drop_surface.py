@@ -36,6 +36,11 @@ kind, phase).  For each snapshot it prints
   of the ellipsoid with the grid colour's semi-axes strained alike (the surface
   energy's rate).  K = 1 for a sharp interface; session 15's lattice stiffness is the
   same measure on a drop cut from the lattice.  Two force evaluations a snapshot.
+  ``--stiffness-set KEY=VALUE`` (repeatable) measures another capillary force on the
+  same arrangement (e.g. ``interface.curvature_widths=[2.2,2.8]``, or
+  ``resolution.h_factor=2.2`` for one wider width; the walls keep the run's layers):
+  session 48 found the narrow widths' K falling on a sheared arrangement that leaves a
+  2.2 dx one unchanged.
 
 Why: the drop's D rises slowly after G t = 2 in every run so far (session 34,
 39); the second moments see the whole set of drop particles, so this separates
@@ -129,10 +134,26 @@ def ellipsoid_area(a, b, c, n=160):
 class CapillaryStiffness:
     """K of a snapshot's arrangement (module docstring, --stiffness)."""
 
-    def __init__(self, run: Path):
-        from psph.config import load
+    def __init__(self, run: Path, overrides=()):
+        """overrides (`--stiffness-set`): config keys set for the measure, e.g.
+        interface.curvature_widths=[2.2,2.8]: K of another capillary force on the run's own
+        arrangement.  The walls keep the run's layer count (the particles must be the run's)."""
+        import yaml as _yaml
 
-        self.cfg = load(str(run / "config.resolved.yaml"))
+        from psph.config import apply_override, load, validate
+        from psph.model import build_model
+        from psph.scene import wall_layers
+
+        path = run / "config.resolved.yaml"
+        self.cfg = load(str(path))
+        if overrides:
+            m = build_model(self.cfg)
+            raw = _yaml.safe_load(path.read_text())
+            for w in raw.get("walls") or []:
+                w["layers"] = wall_layers(m, int(w.get("layers") or 0))
+            for o in overrides:
+                apply_override(raw, o)
+            self.cfg = validate(raw, source=str(path))
         if self.cfg["interface"]["model"] != "csf":
             raise SystemExit(f"{run}: --stiffness is for the csf model (the diffuse colour would "
                              f"relax differently between the two evaluations)")
@@ -323,8 +344,13 @@ def main(argv=None):
     ap.add_argument("--every", type=int, default=1, help="every K-th snapshot")
     ap.add_argument("--stiffness", action="store_true",
                     help="also K, the capillary force's restoring power on each snapshot's arrangement (csf)")
+    ap.add_argument("--stiffness-set", dest="stiffness_set", action="append", default=[], metavar="KEY=VALUE",
+                    help="with --stiffness: a config key set for the measure only (repeatable), e.g. "
+                         "interface.curvature_widths=[2.2,2.8]: another force's K on the run's arrangement")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
+    if args.stiffness_set and not args.stiffness:
+        raise SystemExit("--stiffness-set needs --stiffness")
     cfgf = args.run / "config.resolved.yaml"
     if not cfgf.is_file():
         raise SystemExit(f"{args.run}: no config.resolved.yaml")
@@ -332,7 +358,7 @@ def main(argv=None):
     snaps = sorted(args.run.glob("snap_*.h5"))[:: args.every]
     if not snaps:
         raise SystemExit(f"{args.run}: no snap_*.h5")
-    stiff = CapillaryStiffness(args.run) if args.stiffness else None
+    stiff = CapillaryStiffness(args.run, args.stiffness_set) if args.stiffness else None
     out = []
     print(f"{'G t':>6} {'D_mom':>7} {'D_big':>7} {'D_srf':>7} {'D_grid':>7} {'ang_m':>6} {'ang_g':>6} {'ang_s':>6} {'L_s':>6} {'B_s':>6} {'W_s':>6}"
           f" {'fit/dx':>6} {'frac':>6} {'d_out':>5} {'m_in':>5} {'un':>6} {'ut':>6}" + (f" {'K':>6}" if stiff else ""))

@@ -116,3 +116,19 @@ def test_capillary_stiffness_is_a_restoring_force_that_converges_with_resolution
         run, gid, x = _stretched_scene(tmp_path, N, 0.1)
         K[N] = sds.CapillaryStiffness(run)(gid, x)
     assert 0.6 < K[6] < K[10] < 1.1, K
+
+
+def test_the_stiffness_of_another_force_on_the_same_arrangement(tmp_path):
+    """--stiffness-set: the same stretched particles measured with a wider kernel (h 1.5 ->
+    2.2 dx, whose walls would need more layers: they keep the run's) restore more softly, the
+    kernel's smoothing of the deformation growing as h^2 (session 47), and the two-width
+    curvature at 1.5 / 2.2 dx removes that smoothing (sessions 47-48: K within a few per cent
+    of 1 on the lattice at N = 12; here N = 10, the scene's cubic spline)."""
+    run, gid, x = _stretched_scene(tmp_path, 10, 0.1)
+    own = sds.CapillaryStiffness(run)(gid, x)
+    wide = sds.CapillaryStiffness(run, ["resolution.h_factor=2.2"])(gid, x)
+    cur = ["interface.form=curvature", "resolution.kernel=quintic_spline", "resolution.h_factor=1.8"]
+    one = sds.CapillaryStiffness(run, cur)(gid, x)
+    two = sds.CapillaryStiffness(run, cur + ["interface.curvature_widths=[1.5,2.2]"])(gid, x)
+    assert wide < own - 0.03, (own, wide)
+    assert abs(two - 1.0) < abs(one - 1.0) - 0.03, (one, two)
