@@ -19,6 +19,15 @@ Two-phase cases (the static drop of psph.validate.two_phase, 224 x 224 =
     2d_di_capillary  the same with interface.mobility_rule: capillary (9x the mobility,
              sub-cycled Cahn-Hilliard steps: about 11 per step here)
 When both run, the DI / CSF step-cost ratio is printed (issue 8: <= 1.5).
+
+3D CSF cases (the 3D static drop, 24 particles per diameter, 46,656 particles, the cases'
+quintic at 1.8 dx, sharp colour):
+    3d_csf            stress form
+    3d_csf_curv       curvature form (tangential divergence, zero net force)
+    3d_csf_curv_w     the same with interface.curvature_widths [2.2, 2.8] (csf (5w))
+When they run, each one's step cost over 3d_csf's is printed, with the cost per
+step of the time loop (the two-width's capillary limit also shortens the step: check the
+`dt_limit` of a run).
 """
 from __future__ import annotations
 
@@ -38,6 +47,11 @@ CASES = {
     "2d_csf": {"dim": 2, "n": 224, "model": "csf"},
     "2d_di": {"dim": 2, "n": 224, "model": "diffuse"},
     "2d_di_capillary": {"dim": 2, "n": 224, "model": "diffuse", "opts": {"mobility_rule": "capillary"}},
+    "3d_csf": {"dim": 3, "n": 24, "model": "csf", "case": "static_drop_3d", "opts": {"colour_smoothing": "0"}},
+    "3d_csf_curv": {"dim": 3, "n": 24, "model": "csf", "case": "static_drop_3d",
+                    "opts": {"colour_smoothing": "0", "form": "curvature"}},
+    "3d_csf_curv_w": {"dim": 3, "n": 24, "model": "csf", "case": "static_drop_3d",
+                      "opts": {"colour_smoothing": "0", "form": "curvature", "curvature_widths": "2.2,2.8"}},
 }
 
 
@@ -46,7 +60,9 @@ def case_config(name: str) -> dict:
     if "model" in c:
         from .validate.two_phase import CASES as TWO_PHASE
 
-        raw = TWO_PHASE["static_drop"].build(c["n"] // 2, {"model": c["model"], "end": 1e9, **c.get("opts", {})})
+        case = c.get("case", "static_drop")
+        n = c["n"] if case == "static_drop_3d" else c["n"] // 2  # (2D: a 112-per-diameter drop in 224^2)
+        raw = TWO_PHASE[case].build(n, {"model": c["model"], "end": 1e9, **c.get("opts", {})})
         raw["name"] = f"bench_{name}"
         return raw
     n, dim = c["n"], c["dim"]
@@ -277,6 +293,13 @@ def main(argv=None) -> int:
               flush=True)
         results.append({"case": "di_over_csf" if name == "2d_di" else "di_capillary_over_csf", "ranks": di["ranks"],
                         "step_cost_ratio": ratio})
+    for name in ("3d_csf_curv", "3d_csf_curv_w"):
+        if "3d_csf" not in first or name not in first or first["3d_csf"]["ranks"] != first[name]["ranks"]:
+            continue
+        r, base = first[name], first["3d_csf"]
+        ratio = (r["wall_time_s"] / r["steps"]) / (base["wall_time_s"] / base["steps"])
+        print(f"3D CSF step cost, {r['ranks']} rank(s): {name} / 3d_csf = {ratio:.2f}", flush=True)
+        results.append({"case": f"{name}_over_3d_csf", "ranks": r["ranks"], "step_cost_ratio": ratio})
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(results, fh, indent=2)

@@ -423,7 +423,9 @@ class Solver:
                     wk, fk = self._wbuf_c[k, :nc], self._fbuf_c[k, :nc]
                     tk = time.perf_counter()
                     pair_wf_into(m.kid, m.dim, hk, A["x"], offsets, nbr, n_real, wk, fk)
-                    self.timers.add("kernel", time.perf_counter() - tk)
+                    tk = time.perf_counter() - tk
+                    self.timers.add("kernel", tk)
+                    t0 += tk  # (not csf's time as well)
                     w0k = float(kernel_w(m.kid, 0.0, hk, m.dim))
                     widths.append((hk, coef, wk, fk, w0k, "cn" if k == 0 else "cn2"))
             else:

@@ -118,11 +118,15 @@ scene's kernel and combines them as one Richardson step in h^2,
 magnitude).  Both terms run on a second list at h2's support, which keeps only the rows
 of particles that see the other colour (interface_rows; the halo reaches h2's support);
 the rest of the step keeps the scene's h and list.  (5z) acts on the sum, weighted by the
-first width's |n1|.  The capillary time-step limit takes h1 and a sigma.  In 3D, h = 1.5 /
-2.2 dx, the n = 2 stiffness is within 4 % of the sharp interface's at every N from 10 to 24
-(one width at 1.8 dx: 0.84-0.96); but the Laplace jump's integral, whose (h/R)^2 term the
-one width has with the opposite sign, comes out 2-3 % low (a lattice residual the one
-width's term had offset).  In 2D it gains nothing (the lattice residual dominates there).
+first width's |n1|.  The capillary time-step limit takes min(h, h1) and a sigma.  In 3D, h =
+1.5 / 2.2 dx, the n = 2 stiffness on the lattice is within 5 % of the sharp interface's at
+every N from 10 to 24 (one width at 1.8 dx: 0.84-0.96); but the Laplace jump's integral,
+whose (h/R)^2 term the one width has with the opposite sign, comes out 2-3 % low (a lattice
+residual the one width's term had offset).  In 2D it gains nothing (the lattice residual
+dominates there).  A narrow width (1.5 dx) loses much of its restoring on the arrangement a
+shear flow leaves at the interface, and the extrapolation multiplies that loss (a = 1.87):
+the shear drop then deforms more than with one width; a wide pair (2.2 / 2.8 dx) holds there
+(docs/validation.md, session 48).
 
 kappa = -div n^ is positive for a
 convex drop of colour 1 (n points into it), so (5) pushes the interface
