@@ -106,6 +106,11 @@
 # worse than this file's stress form (+6.2 %), and N = 14 (session 47) 0.1338 / 0.1274,
 # unbounded +14.8 %: no closer; --set
 # interface.curvature_divergence=adami reproduces sessions 43-45.
+# Session 48: with --set "interface.curvature_widths=[2.2, 2.8]" as well (a two-width curvature
+# that cancels the kernel passes' softening, docs/model.md CSF departure 10; 1.26 x per step)
+# N = 12 gives D 0.1053 (a/H = 1/3) / 0.1002 (1/5), unbounded -9.6 % under Taylor, 39.4 deg;
+# D follows 1/K on the run's own arrangement in both forms (the one width's K falls from
+# 0.92 to 0.80-0.83 in the flow, which is its late rise of D); 1.5 / 2.2 dx gives +45 %.
 # Ca = 0.38 / 0.40 at lam = 0.5 (N = 10, sigma / h, G t = 10) keep elongating
 # (D 0.59 / 0.63, no breakup): no steady shape at this
 # resolution and periodic length (the drop spans 4.6 a of the 6 a cell); those
