@@ -20,7 +20,7 @@ Time-step limits (DESIGN.md §4), the minimum is taken and its name reported:
     viscous   f_v h^2 / nu_max
     force     f_a sqrt(h / |a|_max)
     capillary 0.25 sqrt(rho_mean h^3 / (2 pi sigma))  (only with interface.model != none;
-              with interface.curvature_widths h = h1 and sigma x a, csf (5w))
+              with interface.curvature_widths h = min(h, h1) and sigma x a, csf (5w))
     cahn_hilliard  f_ch 2 / (M (4 beta lam + 4 kappa lam^2))  (diffuse only; lam: the
               Gershgorin radius of the SPH Laplacian, psph.physics.diffuse.time_step_limit)
     dt_max    from the config

@@ -302,8 +302,10 @@ SCHEMA = Section(
                                             "at each, and the force is sigma (a kappa1 n1 - b kappa2 n2), "
                                             "a = h2^2/(h2^2 - h1^2), b = a - 1, which cancels the (h/R)^2 "
                                             "softening of a deformation by the two kernel passes (3D: 1.24 "
-                                            "(h/R)^2, docs/model.md). The neighbour list and halo widen to h2's "
-                                            "support. null: one width, the scene's h"),
+                                            "(h/R)^2, docs/model.md). Its passes run on a second neighbour list "
+                                            "of the interface's rows at h2's support, and the halo widens to it "
+                                            "(the rest of the step keeps the scene's h). h1 >= 1. null: one "
+                                            "width, the scene's h"),
                 "zero_net_force": Key("bool", default=None, nullable=True,
                                       doc="csf curvature form: take the net capillary force back from the "
                                           "interface particles (by area, one Allreduce per force pass), so that "
@@ -566,6 +568,18 @@ def physical_checks(cfg: dict, ctx) -> None:
             if len(cw) != 2 or not cw[0] < cw[1]:
                 raise ctx.error(("interface", "curvature_widths"), f"must be two smoothing lengths [h1, h2] "
                                                                   f"in units of dx with h1 < h2, got {cw!r}")
+            if cw[0] < 1.0:
+                raise ctx.error(("interface", "curvature_widths"), f"h1 = {cw[0]:g} dx: a width under one "
+                                                                  f"particle spacing sees too few neighbours "
+                                                                  f"for a colour gradient (use h1 >= 1)")
+            from .kernels.smoothing import get_kernel
+
+            reach = get_kernel(cfg["resolution"]["kernel"]).support * cw[1] * cfg["resolution"]["dx"]
+            side = float((hi - lo).min())
+            if reach >= 0.5 * side:
+                raise ctx.error(("interface", "curvature_widths"), f"h2 = {cw[1]:g} dx gives a kernel support "
+                                                                  f"of {reach:.4g} m, not under half the "
+                                                                  f"domain's shortest side ({side:.4g} m)")
         if itf["artificial_stress"] > 0.0 and itf["form"] != "stress":
             raise ctx.error(("interface", "artificial_stress"), f"acts on the stress form's tension only; "
                                                                f"interface.form is '{itf['form']}'")

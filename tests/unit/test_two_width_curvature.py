@@ -91,6 +91,8 @@ def _cfg(form: str, widths=None, model: str = "csf") -> dict:
     ("curvature", [2.2, 1.5], "h1 < h2"),
     ("curvature", [1.5], "two smoothing lengths"),
     ("curvature", [1.5, -2.2], "curvature_widths"),
+    ("curvature", [0.5, 2.2], "h1 >= 1"),  # (support 1 dx: no neighbour inside it)
+    ("curvature", [1.5, 40.0], "half the domain"),  # (a support wider than the box)
 ])
 def test_bad_widths_are_refused_by_name(form, widths, match):
     with pytest.raises(ConfigError, match=match) as e:
