@@ -84,6 +84,9 @@ class Model:
     tension_scale: float = 1.0  # sigma / sigma_h of the Korteweg stress (interface.tension_calibration)
     equilibrium_start: bool = False  # shift the bulk colour to the interfaces' equilibrium after the relaxation
     wall_stress_mirror: bool = False  # interface.wall_stress: mirror (the fluid particle's stress for its wall neighbours')
+    # csf, interface.contact_angle set: the normals next to walls turned to the angle
+    # (psph.physics.csf (1w)); (cos, sin) of it, or () for none
+    csf_contact: tuple = ()
 
     @property
     def c_max(self) -> float:
@@ -118,6 +121,7 @@ class Model:
                f"{', zero net force' if self.zero_net_force else ''}"
                f"{', Adami curvature' if self.interface_form == 'curvature' and not self.curvature_tangential else ''}"
                f"{', two-width curvature h ' + ' / '.join(f'{v:g}' for v in self.curvature_h) + ' m' if self.curvature_h else ''}"
+               f"{', contact angle %g deg at walls' % math.degrees(math.atan2(self.csf_contact[1], self.csf_contact[0])) if self.csf_contact else ''}"
                f"), sigma {self.sigma:g} N/m, "
                f"colour 1: {self.phase_names[self.liquid]}" if self.interface != "none" else "")
             + (f"; Cahn-Hilliard: width {self.eps:g} m, mobility {self.mobility:.4g} m^4/(N s)"
@@ -178,6 +182,10 @@ def build_model(cfg: dict) -> Model:
                    zero_net_force=bool(itf_cfg.get("zero_net_force") or False),
                    curvature_tangential=itf_cfg.get("curvature_divergence", "tangential") == "tangential",
                    colour_smoothing=int(itf_cfg.get("colour_smoothing", 0)) if itf_cfg["model"] == "csf" else 0)
+        ca = itf_cfg.get("contact_angle")
+        if ca is not None and itf_cfg["model"] == "csf":
+            th = math.radians(float(ca))
+            itf.update(csf_contact=(math.cos(th), math.sin(th)))
         cw = itf_cfg.get("curvature_widths")
         if cw is not None and itf_cfg["model"] == "csf":  # (psph.physics.csf (5w); schema: curvature form)
             h1, h2 = float(cw[0]) * dx, float(cw[1]) * dx
@@ -318,7 +326,7 @@ def _diffuse_parameters(itf: dict, dim: int, dx: float, h: float, kid: int, supp
     mode = t["cahn_hilliard"]
     subcycled = mode == "subcycled" or (mode == "auto" and float(M) > M_acoustic * (1.0 + 1e-9))
     return dict(eps=eps, kappa=kappa, beta=beta, mobility=float(M), mobility_auto=auto, laplacian=form,
-                cos_theta=math.cos(math.radians(float(itf["contact_angle"]))),
+                cos_theta=math.cos(math.radians(90.0 if itf["contact_angle"] is None else float(itf["contact_angle"]))),
                 ch_factor=float(t["cahn_hilliard_factor"]), lattice_lambda=lam,
                 ch_subcycled=subcycled,
                 relax_time=float(itf["relax_time"]), tension_scale=scale,

@@ -85,6 +85,14 @@ def physics_hash(cfg: dict) -> str:
         # there when set (every earlier checkpoint has one width and stays valid)
         if not (itf.get("curvature_widths") and itf.get("model") == "csf" and itf.get("form") == "curvature"):
             itf.pop("curvature_widths", None)
+        # interface.contact_angle (null since session 49): the diffuse model reads null as 90, as
+        # the earlier default was, and csf had no condition: both hash as the earlier 90.0; an
+        # angle set on csf (session 49) is hashed apart, so earlier csf checkpoints stay valid
+        # where no angle is set and are refused where one now acts
+        ca = itf.get("contact_angle")
+        if ca is not None and itf.get("model") == "csf":
+            itf["csf_contact_angle"] = float(ca)
+        itf["contact_angle"] = 90.0 if ca is None or itf.get("model") == "csf" else ca
         itf.pop("equilibrium_start", None)  # (session 18: the fresh start's colour only, never a restart's)
         # interface.wall_stress (session 32) acts on the diffuse stress form only; hashed there
         # when mirror (earlier checkpoints restart with the walls' own stress)

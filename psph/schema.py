@@ -269,9 +269,13 @@ SCHEMA = Section(
                                  doc="diffuse: SPH Laplacian of C and phi. brookshaw: first-derivative form "
                                      "(Brookshaw 1985 / Morris 1997); second_derivative: kernel Laplacian W'' + "
                                      "(d-1) W'/r, the paper's Eq. 15/17"),
-                "contact_angle": Key("float", default=90.0, min=0, max=180, unit="deg",
-                                     doc="diffuse: static contact angle at walls, measured through the liquid "
-                                         "(wetting condition, Eq. 23; k_w = cos theta)"),
+                "contact_angle": Key("float", default=None, nullable=True, min=0, max=180, unit="deg",
+                                     doc="static contact angle at walls, measured through the liquid (the phase "
+                                         "of colour 1). diffuse: the wetting condition, Eq. 23, k_w = cos theta "
+                                         "(null: 90); csf: the normal of the fluid particles next to a wall "
+                                         "turned to this angle (psph/physics/csf.py (1w), Brackbill et al. 1992), and the stress "
+                                         "form's sum closed at walls with the fluid particle's own stress; null: no "
+                                         "condition, the walls left out of the colour gradient and the stress sum"),
                 "artificial_stress": Key("float", default=0.0, min=0,
                                          doc="stress forms: Monaghan's artificial stress coefficient epsilon (0: off; "
                                              "0.3 is Monaghan's value): a short-range repulsion f^4 between close "

@@ -394,7 +394,7 @@ class Solver:
         npair = self.nbr.shape[0]
         self._t_halo = 0.0
         if m.interface_form == "stress":
-            self._colour_normal(P, self.offsets, self.nbr, self._wbuf[:npair], f, self.w0, "cn")
+            self._colour_normal(P, self.offsets, self.nbr, self._wbuf[:npair], f, self.w0, "cn", m.h)
             cn = A["cn"]
             if m.normal_smoothing:  # Eq. (2'): the stress's direction from the layer's mean gradient
                 csf.smooth_normals(n_real, self.offsets, self.nbr, self._wbuf[:npair], A["kind"], A["vol"], cn,
@@ -405,7 +405,8 @@ class Solver:
                 cn = A["cs"]
             q = np.empty((P.n, 3, 3))
             csf.volume_stress(P.n, A["kind"], A["vol"], cn, m.sigma, m.dim, q)
-            csf.stress_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q, m.dim, a)
+            csf.stress_force(n_real, self.offsets, self.nbr, f, A["x"], A["kind"], A["m"], q, m.dim, a,
+                             bool(m.csf_contact) and self.has_walls)
             if m.artificial_stress > 0.0:
                 self._artificial_stress(P, f, A["cn"], m.sigma, True, a)
         else:
@@ -433,7 +434,7 @@ class Solver:
                 widths = [(m.h, 1.0, self._wbuf[:npair], f, self.w0, "cn")]
             a_cap = np.zeros((n_real, a.shape[1])) if (m.zero_net_force or m.curvature_h) else a
             for hk, coef, wk, fk, w0k, name in widths:
-                self._colour_normal(P, offsets, nbr, wk, fk, w0k, name)
+                self._colour_normal(P, offsets, nbr, wk, fk, w0k, name, hk)
                 csf.curvature_force(n_real, offsets, nbr, fk, A["x"], A["kind"], A["rho"], A["vol"],
                                     A[name], m.sigma * coef, csf.NORMAL_EPS / hk, m.dim, a_cap, kappa,
                                     m.curvature_tangential)
@@ -455,10 +456,10 @@ class Solver:
         return amax2
 
     def _colour_normal(self, P: Particles, offsets, nbr, w: np.ndarray, f: np.ndarray, w0: float,
-                       name: str) -> None:
-        """Eq. (1) (after (1s)'s Shepard passes when interface.colour_smoothing) on the list
-        (offsets, nbr) with its pair values w, f of one smoothing length into the field `name`,
-        refreshed on ghosts."""
+                       name: str, h: float) -> None:
+        """Eq. (1) (after (1s)'s Shepard passes when interface.colour_smoothing, and with (1w)'s
+        wall angle when interface.contact_angle) on the list (offsets, nbr) with its pair values
+        w, f of the smoothing length h into the field `name`, refreshed on ghosts."""
         from .physics import csf
 
         m = self.model
@@ -479,6 +480,9 @@ class Solver:
             colour = cc
         csf.colour_gradient(n_real, offsets, nbr, f, A["x"], A["kind"], colour, A["rho"], A["vol"],
                             m.dim, A[name])
+        if m.csf_contact and self.has_walls:  # Eq. (1w): the normals next to walls turned to the angle
+            csf.contact_angle_normals(n_real, offsets, nbr, f, A["x"], A["kind"], A["vol"], A[name],
+                                      m.csf_contact[0], m.csf_contact[1], csf.NORMAL_EPS / h, m.dim)
         t1 = time.perf_counter()
         self.halo.refresh(P, [name])
         self._t_halo += time.perf_counter() - t1

@@ -101,6 +101,8 @@ def measure(d, xo=0.0045, ymin=0.001):
             phase = hf["phase"][:] if "phase" in hf else None
         fl = kind == 0
         x, C = x[fl], C[fl]
+        if (cfg.get("interface") or {}).get("model") == "csf":
+            C = 2.0 * C - 1.0  # (the csf colour is the phase, 1 / 0: onto the diffuse one's +1 / -1)
         mismatch, angle_labels = -1, float("nan")
         if phase is not None and liquid is not None:
             wet = phase[fl] == liquid

@@ -150,6 +150,34 @@ integral on the sum of all interfaces, not per drop: a contact line, where the
 wall takes a net force, is outside it (set the option off there), and with
 several drops a share of one drop's error moves to the others.
 
+Contact angle (``interface.contact_angle`` set; null: none, the walls neutral as above).
+The walls are left out of (1), so near a wall the normal is whatever the fluid's colour
+alone gives, and the wall holds no angle.  With an angle theta (through the phase of colour
+1) the normal of every fluid particle that has a wall neighbour and a reliable normal is
+turned to the angle the interface must make with the wall (Brackbill, Kothe & Zemach 1992,
+their wall condition; in SPH Breinlinger et al., J. Comput. Phys. 243 (2013) 14):
+
+    g_i = sum_{j wall} V_j grad_i W_ij,   n^w_i = -g_i / |g_i|   (the wall's normal, into the fluid)
+    t^_i = (n^_i - (n^_i . n^w_i) n^w_i) / | ... |               (along the wall, towards colour 1)
+    n_i <- |n_i| (sin theta t^_i - cos theta n^w_i)                        (1w)
+
+(|n_i|, the surface delta function, kept).  theta = 90: the interface meets the wall at a
+right angle; theta < 90: colour 1 wets the wall.  n^w is the wall particles' own colour
+gradient, so it turns round an edge (an orifice's rim) without a geometry.  A particle
+whose normal lies along the wall's (an interface parallel to it: |t| < 1e-6) is left as it
+is.  (1w) acts on the normal both forms take, so on the stress form's direction and the
+curvature form's divergence alike; with ``normal_smoothing`` the smoothing then averages
+it with the layer's uncorrected normals.  The stress form's sum (3) then takes its wall
+neighbours with the fluid particle's own stress,
+
+    m_i dv_i/dt += sum_{j fluid} (V_i^2 Pi_i + V_j^2 Pi_j) . grad_i W_ij
+                 + sum_{j wall} 2 V_i^2 Pi_i . grad_i W_ij                      (3m)
+
+(a uniform stress then gives no force next to a wall).  Left out, as without an angle, the
+walls close the sum as if they held -Pi_i: the stress jumps at the wall, and the force of
+that jump on the contact line moved a 2D gas cap the wrong way (set at 60 degrees through
+the water, it spread to 160-170; with (3m) it settles near 70; docs/validation.md, session 49).
+
 All loops are @njit(cache=True, fastmath=False), free of MPI and I/O.
 """
 from __future__ import annotations
@@ -197,6 +225,58 @@ def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
             n_out[i, 1] = a1 * inv
         if dim > 2:
             n_out[i, 2] = a2 * inv
+
+
+@njit(cache=True, fastmath=False)
+def contact_angle_normals(n_query, offsets, nbr, f, x, kind, vol, cn, cos_t, sin_t, eps_n, dim):
+    """Eq. (1w): the normal of fluid particles i < n_query next to a wall turned to the contact
+    angle (cos_t, sin_t of theta, measured through colour 1); |n_i| kept.  Returns the count."""
+    count = 0
+    for i in range(n_query):
+        if kind[i] != 0:
+            continue
+        nn = 0.0
+        for d in range(dim):
+            nn += cn[i, d] * cn[i, d]
+        if nn <= eps_n * eps_n:
+            continue
+        g0 = 0.0
+        g1 = 0.0
+        g2 = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            if kind[j] == 0:
+                continue
+            s = vol[j] * f[k]
+            g0 += s * (x[i, 0] - x[j, 0])
+            if dim > 1:
+                g1 += s * (x[i, 1] - x[j, 1])
+            if dim > 2:
+                g2 += s * (x[i, 2] - x[j, 2])
+        gg = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+        if gg == 0.0:
+            continue
+        w0 = -g0 / gg
+        w1 = -g1 / gg
+        w2 = -g2 / gg
+        nm = math.sqrt(nn)
+        n0 = cn[i, 0] / nm
+        n1 = cn[i, 1] / nm if dim > 1 else 0.0
+        n2 = cn[i, 2] / nm if dim > 2 else 0.0
+        c = n0 * w0 + n1 * w1 + n2 * w2
+        t0 = n0 - c * w0
+        t1 = n1 - c * w1
+        t2 = n2 - c * w2
+        tt = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        if tt < 1e-6:
+            continue
+        cn[i, 0] = nm * (sin_t * t0 / tt - cos_t * w0)
+        if dim > 1:
+            cn[i, 1] = nm * (sin_t * t1 / tt - cos_t * w1)
+        if dim > 2:
+            cn[i, 2] = nm * (sin_t * t2 / tt - cos_t * w2)
+        count += 1
+    return count
 
 
 @njit(cache=True, fastmath=False)
@@ -347,9 +427,11 @@ def volume_stress(n_all, kind, vol, cn, sigma, dim, q_out, per_length=True, wall
 
 
 @njit(cache=True, fastmath=False)
-def stress_force(n_query, offsets, nbr, f, x, kind, m, q, dim, a_out):
+def stress_force(n_query, offsets, nbr, f, x, kind, m, q, dim, a_out, wall_mirror=False):
     """Eq. (3): adds the capillary acceleration to a_out[i] (fluid i < n_query);
-    q = V^2 Pi from volume_stress, current on ghosts."""
+    q = V^2 Pi from volume_stress, current on ghosts.  Wall neighbours are left out
+    (which closes the sum as if a wall held -q_i), or with wall_mirror (the contact
+    angle, (1w)) enter with the fluid particle's own stress, q_j := q_i (3m)."""
     for i in range(n_query):
         if kind[i] != 0:
             continue
@@ -359,14 +441,19 @@ def stress_force(n_query, offsets, nbr, f, x, kind, m, q, dim, a_out):
         for k in range(offsets[i], offsets[i + 1]):
             j = nbr[k]
             fk = f[k]
-            if fk == 0.0 or kind[j] != 0:
+            if fk == 0.0:
                 continue
+            jj = j
+            if kind[j] != 0:
+                if not wall_mirror:
+                    continue
+                jj = i
             g0 = fk * (x[i, 0] - x[j, 0])
             g1 = fk * (x[i, 1] - x[j, 1]) if dim > 1 else 0.0
             g2 = fk * (x[i, 2] - x[j, 2]) if dim > 2 else 0.0
-            acc0 += (q[i, 0, 0] + q[j, 0, 0]) * g0 + (q[i, 0, 1] + q[j, 0, 1]) * g1 + (q[i, 0, 2] + q[j, 0, 2]) * g2
-            acc1 += (q[i, 1, 0] + q[j, 1, 0]) * g0 + (q[i, 1, 1] + q[j, 1, 1]) * g1 + (q[i, 1, 2] + q[j, 1, 2]) * g2
-            acc2 += (q[i, 2, 0] + q[j, 2, 0]) * g0 + (q[i, 2, 1] + q[j, 2, 1]) * g1 + (q[i, 2, 2] + q[j, 2, 2]) * g2
+            acc0 += (q[i, 0, 0] + q[jj, 0, 0]) * g0 + (q[i, 0, 1] + q[jj, 0, 1]) * g1 + (q[i, 0, 2] + q[jj, 0, 2]) * g2
+            acc1 += (q[i, 1, 0] + q[jj, 1, 0]) * g0 + (q[i, 1, 1] + q[jj, 1, 1]) * g1 + (q[i, 1, 2] + q[jj, 1, 2]) * g2
+            acc2 += (q[i, 2, 0] + q[jj, 2, 0]) * g0 + (q[i, 2, 1] + q[jj, 2, 1]) * g1 + (q[i, 2, 2] + q[jj, 2, 2]) * g2
         inv_m = 1.0 / m[i]
         a_out[i, 0] += acc0 * inv_m
         if dim > 1:
