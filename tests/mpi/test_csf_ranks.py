@@ -72,3 +72,45 @@ def test_csf_same_state_on_any_rank_count(form, extra):
         # round-off only (summation order differs between rank counts)
         assert ex < 1e-12 and ev < 1e-10 * max(vm, 1.0) and ep < 1e-9, (r, ex, ev, ep)
         assert vm > 1e-4  # the capillary force really moved the particles
+
+
+def _run_on_wall(comm: Comm, form: str) -> dict:
+    """The csf contact angle (psph/physics/csf.py (1w), (3m)): the 2D cap on a wall of
+    scripts/sessile_bubble2d.yaml at equal densities, set at 60 degrees; the wall normals
+    read wall neighbours on ghosts, and the turned normal is refreshed there."""
+    from pathlib import Path
+
+    import yaml
+
+    from psph.config import apply_override
+
+    raw = yaml.safe_load((Path(__file__).resolve().parents[2] / "scripts" / "sessile_bubble2d.yaml").read_text())
+    for o in ("interface.model=csf", f"interface.form={form}", "interface.contact_angle=60",
+              "interface.zero_net_force=false", "phases.air.rho0=1000.0", "phases.air.mu=1.0e-3",
+              "resolution.dx=2.5e-4", "eos.background_pressure=300.0", "output.snapshot_every=1.0",
+              "diagnostics.bubbles.enabled=false"):
+        apply_override(raw, o)
+    sim = Simulation(validate(raw), comm)
+    for _ in range(STEPS):
+        sim.advance(1.0)
+    P = sim.P
+    parts = {k: np.concatenate(comm.allgather(P.real(k).copy())) for k in ("gid", "x", "v", "p", "kind")}
+    order = np.argsort(parts["gid"])
+    return {k: v[order] for k, v in parts.items()}
+
+
+@pytest.mark.parametrize("form", ["stress", "curvature"])
+def test_csf_contact_angle_same_state_on_any_rank_count(form):
+    world = Comm(MPI.COMM_WORLD)
+    par = _run_on_wall(world, form)
+    ref = _run_on_wall(Comm(MPI.COMM_SELF), form)
+    fl = ref["kind"] == 0
+    ok = np.array_equal(par["gid"], ref["gid"])
+    dx = float(np.abs(par["x"][fl] - ref["x"][fl]).max())
+    dv = float(np.abs(par["v"][fl] - ref["v"][fl]).max())
+    vmax = float(np.abs(ref["v"][fl]).max())
+    res = world.mpi.allgather((ok, dx, dv, vmax))
+    for r, (o, ex, ev, vm) in enumerate(res):
+        assert o, f"rank {r}: the set of global ids differs"
+        assert ex < 1e-12 and ev < 1e-10 * max(vm, 1e-3), (r, ex, ev)
+        assert vm > 1e-5  # the capillary force really moved the particles
