@@ -230,7 +230,8 @@ def colour_gradient(n_query, offsets, nbr, f, x, kind, C, rho, vol, dim, n_out):
 @njit(cache=True, fastmath=False)
 def contact_angle_normals(n_query, offsets, nbr, f, x, kind, vol, cn, cos_t, sin_t, eps_n, dim):
     """Eq. (1w): the normal of fluid particles i < n_query next to a wall turned to the contact
-    angle (cos_t, sin_t of theta, measured through colour 1); |n_i| kept.  Returns the count."""
+    angle (cos_t, sin_t of theta, measured through colour 1), after the wall's truncation of
+    the kernel support is undone on it (M_i^-1 n_i).  Returns the count."""
     count = 0
     for i in range(n_query):
         if kind[i] != 0:
@@ -243,26 +244,60 @@ def contact_angle_normals(n_query, offsets, nbr, f, x, kind, vol, cn, cos_t, sin
         g0 = 0.0
         g1 = 0.0
         g2 = 0.0
+        # M_i = sum_{j fluid} V_j (x_j - x_i) (x) (-grad_i W_ij): the identity on a full support
+        m00 = 0.0
+        m01 = 0.0
+        m02 = 0.0
+        m11 = 0.0
+        m12 = 0.0
+        m22 = 0.0
         for k in range(offsets[i], offsets[i + 1]):
             j = nbr[k]
-            if kind[j] == 0:
-                continue
+            r0 = x[i, 0] - x[j, 0]
+            r1 = x[i, 1] - x[j, 1] if dim > 1 else 0.0
+            r2 = x[i, 2] - x[j, 2] if dim > 2 else 0.0
             s = vol[j] * f[k]
-            g0 += s * (x[i, 0] - x[j, 0])
-            if dim > 1:
-                g1 += s * (x[i, 1] - x[j, 1])
-            if dim > 2:
-                g2 += s * (x[i, 2] - x[j, 2])
+            if kind[j] == 0:
+                m00 -= s * r0 * r0
+                m01 -= s * r0 * r1
+                m02 -= s * r0 * r2
+                m11 -= s * r1 * r1
+                m12 -= s * r1 * r2
+                m22 -= s * r2 * r2
+                continue
+            g0 += s * r0
+            g1 += s * r1
+            g2 += s * r2
         gg = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
         if gg == 0.0:
             continue
+        if dim < 3:
+            m22 = 1.0
+        if dim < 2:
+            m11 = 1.0
+        # M^-1 n by cofactors (M symmetric)
+        c00 = m11 * m22 - m12 * m12
+        c01 = m02 * m12 - m01 * m22
+        c02 = m01 * m12 - m02 * m11
+        c11 = m00 * m22 - m02 * m02
+        c12 = m01 * m02 - m00 * m12
+        c22 = m00 * m11 - m01 * m01
+        det = m00 * c00 + m01 * c01 + m02 * c02
+        a0 = cn[i, 0]
+        a1 = cn[i, 1] if dim > 1 else 0.0
+        a2 = cn[i, 2] if dim > 2 else 0.0
+        if det > 1e-6:
+            b0 = (c00 * a0 + c01 * a1 + c02 * a2) / det
+            b1 = (c01 * a0 + c11 * a1 + c12 * a2) / det
+            b2 = (c02 * a0 + c12 * a1 + c22 * a2) / det
+            a0, a1, a2 = b0, b1 if dim > 1 else 0.0, b2 if dim > 2 else 0.0
+        nm = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
         w0 = -g0 / gg
         w1 = -g1 / gg
         w2 = -g2 / gg
-        nm = math.sqrt(nn)
-        n0 = cn[i, 0] / nm
-        n1 = cn[i, 1] / nm if dim > 1 else 0.0
-        n2 = cn[i, 2] / nm if dim > 2 else 0.0
+        n0 = a0 / nm
+        n1 = a1 / nm
+        n2 = a2 / nm
         c = n0 * w0 + n1 * w1 + n2 * w2
         t0 = n0 - c * w0
         t1 = n1 - c * w1

@@ -19,9 +19,11 @@ from psph.run import physics_hash
 H = 1.3  # (Wendland C2 at 1.3 dx, the bubble scenes' kernel; support 2.6 dx)
 
 
-def _wall_and_vertical_interface(liquid_left=True):
+def _wall_and_vertical_interface(liquid_left=True, linear=False):
     """2D lattice, dx = 1: fluid rows y = 0.5 .. 9.5 over x in (-10, 10), three wall rows below
-    y = 0; colour 1 on x < 0 (or x > 0).  Returns the arrays and the list with its gradients."""
+    y = 0; colour 1 on x < 0 (or x > 0), or with linear the field c = 0.5 - 0.1 x (its
+    gradient -0.1 x^, towards the same side).  Returns the arrays and the list with its
+    gradients."""
     xs = np.arange(-10, 10) + 0.5
     fluid = np.array([(x, y + 0.5) for y in range(10) for x in xs])
     wall = np.array([(x, -(y + 0.5)) for y in range(3) for x in xs])
@@ -29,6 +31,8 @@ def _wall_and_vertical_interface(liquid_left=True):
     n = len(fluid)
     kind = np.r_[np.zeros(n, np.int64), np.ones(len(wall), np.int64)]
     C = np.where((x[:, 0] < 0) == liquid_left, 1.0, 0.0)
+    if linear:
+        C = 0.5 - 0.1 * x[:, 0]
     C[n:] = 0.0
     vol, rho = np.ones(len(x)), np.ones(len(x))
     kid = get_kernel("wendland_c2").kid
@@ -41,25 +45,30 @@ def _wall_and_vertical_interface(liquid_left=True):
 
 
 @pytest.mark.parametrize("theta", [30.0, 90.0, 120.0])
-def test_the_normals_next_to_the_wall_take_the_angle_and_keep_their_magnitude(theta):
-    x, n, kind, vol, off, nbr, f, cn = _wall_and_vertical_interface()
+def test_the_normals_next_to_the_wall_take_the_angle_and_the_untruncated_magnitude(theta):
+    """A linear colour field, whose gradient the truncated support next to the wall
+    underestimates: the turned normal has its exact magnitude (M^-1 n: first-order
+    consistent), the set angle, and the particles out of the wall's reach keep theirs."""
+    x, n, kind, vol, off, nbr, f, cn = _wall_and_vertical_interface(linear=True)
     before = cn.copy()
     th = math.radians(theta)
     count = csf.contact_angle_normals(n, off, nbr, f, x, kind, vol, cn, math.cos(th), math.sin(th),
                                       csf.NORMAL_EPS / H, 2)
+    inner = np.abs(x[:n, 0]) < 7.0  # (the lattice's ends, not periodic here, truncate it too)
+    near = x[:n, 1] + 0.5 < 2.0 * H  # (a wall particle within the support: the rows y = 0.5, 1.5)
+    assert count == near.sum() > 0
     mag0 = np.linalg.norm(before[:n], axis=1)
     mag1 = np.linalg.norm(cn[:n], axis=1)
-    reliable = mag0 > csf.NORMAL_EPS / H
-    near = x[:n, 1] + 0.5 < 2.0 * H  # (a wall particle within the support: the rows y = 0.5, 1.5)
-    turned = reliable & near
-    assert count == turned.sum() > 0
-    np.testing.assert_allclose(mag1, mag0, rtol=1e-12)  # the surface delta function kept
-    u = cn[:n][turned] / mag1[turned, None]
-    # through colour 1 (on x < 0): n points into it, so along the wall towards -x by sin theta
-    # and into the wall (-y, against the wall's normal +y) by cos theta
+    first = np.abs(x[:n, 1] - 0.5) < 1e-9
+    assert mag0[first & inner].max() < 0.09  # (the first row's truncated gradient: 24 % short)
+    np.testing.assert_allclose(mag1[near & inner], 0.1, rtol=1e-10)
+    sel = near & inner
+    u = cn[:n][sel] / mag1[sel, None]
+    # through colour 1 (the side the gradient points to, -x): along the wall towards -x by
+    # sin theta and into the wall (-y, against the wall's normal +y) by cos theta
     np.testing.assert_allclose(u[:, 0], -math.sin(th), atol=1e-12)
     np.testing.assert_allclose(u[:, 1], -math.cos(th), atol=1e-12)
-    assert np.array_equal(cn[:n][~turned], before[:n][~turned])  # away from the wall: untouched
+    assert np.array_equal(cn[:n][~near], before[:n][~near])  # out of the wall's reach: untouched
 
 
 def test_the_angle_is_measured_through_colour_1_whichever_side_it_is_on():
