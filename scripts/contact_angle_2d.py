@@ -1,5 +1,6 @@
 """Contact angle of a 2D gas cap on the plate y = 0 from a run's snapshots (the diffuse
-colour C: gas -1, water +1): scripts/pinned_bubble2d.yaml, scripts/sessile_bubble2d.yaml.
+colour C: gas -1, water +1; a csf run's colour, the phase 0 / 1, is read as -1 / +1):
+scripts/pinned_bubble2d.yaml, scripts/sessile_bubble2d.yaml.
 
     scripts/in-env python scripts/contact_angle_2d.py RUN_DIR [RUN_DIR ...] [--xo 0.0045] [--ymin 0.001]
 

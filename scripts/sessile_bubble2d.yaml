@@ -9,6 +9,13 @@
 #   python -m psph scripts/sessile_bubble2d.yaml --set resolution.dx=2.5e-4 \
 #       --set interface.width=1.75e-4 --set interface.mobility=2.5e-7 \
 #       --set eos.background_pressure=300.0 --set time.end=0.075 --out runs/sessile2d/m30
+#
+# The CSF contact angle (session 49, docs/validation.md "Session 49"): --set interface.model=csf
+# [--set interface.form=curvature --set interface.zero_net_force=false]; its table there is at
+# equal densities (--set phases.air.rho0=1000.0 --set phases.air.mu=1.0e-3) with
+# --set resolution.dx=2.5e-4 --set eos.background_pressure=300.0 --set time.end=0.1
+# (20 s a run): 60 / 90 / 120 / 150 deg settle at 64 / 90 / 125 / 165 (stress form) and
+# 59 / 85 / 113 / 158 (curvature form); a set 30 is not reached at this spacing.
 name: sessile2d
 dim: 2
 params:

@@ -158,11 +158,17 @@ turned to the angle the interface must make with the wall (Brackbill, Kothe & Ze
 their wall condition; in SPH Breinlinger et al., J. Comput. Phys. 243 (2013) 14):
 
     g_i = sum_{j wall} V_j grad_i W_ij,   n^w_i = -g_i / |g_i|   (the wall's normal, into the fluid)
-    t^_i = (n^_i - (n^_i . n^w_i) n^w_i) / | ... |               (along the wall, towards colour 1)
-    n_i <- |n_i| (sin theta t^_i - cos theta n^w_i)                        (1w)
+    m_i = M_i^-1 n_i,   M_i = sum_{j fluid} V_j (x_j - x_i) (x) (-grad_i W_ij)
+    t^_i = (m^_i - (m^_i . n^w_i) n^w_i) / | ... |
+    n_i <- |m_i| (sin theta t^_i - cos theta n^w_i)                        (1w)
 
-(|n_i|, the surface delta function, kept).  theta = 90: the interface meets the wall at a
-right angle; theta < 90: colour 1 wets the wall.  n^w is the wall particles' own colour
+M_i is the identity on a full support; next to the wall the support is cut, and (1)
+without its wall neighbours is short (24 % on the first row of Wendland C2 at 1.3 dx); M^-1
+makes it exact for a linear colour (Bonet & Lok 1999's gradient correction), which for the
+sharp step overshoots instead (+12 % on the first row).  Without it the stress form's
+tension, sigma |n|, fell towards the wall, whose pull along the interface held a 2D cap near
+90 degrees (a set 30 read 84 at 20 dx, 59 with it; docs/validation.md, session 49).
+theta = 90: the interface meets the wall at a right angle; theta < 90: colour 1 wets the wall.  n^w is the wall particles' own colour
 gradient, so it turns round an edge (an orifice's rim) without a geometry.  A particle
 whose normal lies along the wall's (an interface parallel to it: |t| < 1e-6) is left as it
 is.  (1w) acts on the normal both forms take, so on the stress form's direction and the
@@ -175,8 +181,8 @@ neighbours with the fluid particle's own stress,
 
 (a uniform stress then gives no force next to a wall).  Left out, as without an angle, the
 walls close the sum as if they held -Pi_i: the stress jumps at the wall, and the force of
-that jump on the contact line moved a 2D gas cap the wrong way (set at 60 degrees through
-the water, it spread to 160-170; with (3m) it settles near 70; docs/validation.md, session 49).
+that jump on the contact line moved a 2D gas cap at 100:1 the wrong way (set at 60 degrees
+through the water, it spread to 160-170 by 40-50 ms; with (3m) near 70; session 49).
 
 All loops are @njit(cache=True, fastmath=False), free of MPI and I/O.
 """

@@ -28,11 +28,16 @@ def _run(comm: Comm, form: str, extra: dict | None = None) -> dict:
         circle = {"circle": {"center": [0.5 + shift[0], 0.5 + shift[1]], "radius": 0.25}}
         raw["fluid"][0]["shape"] = {"difference": [{"all": True}, circle]}
         raw["fluid"][1]["shape"] = circle
+    return _stepped_state(comm, raw, ("gid", "x", "v", "p", "cn"))
+
+
+def _stepped_state(comm: Comm, raw: dict, keys) -> dict:
+    """The fields `keys` of all ranks' real particles after STEPS steps, ordered by global id."""
     sim = Simulation(validate(raw), comm)
     for _ in range(STEPS):
         sim.advance(1.0)
     P = sim.P
-    parts = {k: np.concatenate(comm.allgather(P.real(k).copy())) for k in ("gid", "x", "v", "p", "cn")}
+    parts = {k: np.concatenate(comm.allgather(P.real(k).copy())) for k in keys}
     order = np.argsort(parts["gid"])
     return {k: v[order] for k, v in parts.items()}
 
@@ -90,13 +95,7 @@ def _run_on_wall(comm: Comm, form: str) -> dict:
               "resolution.dx=2.5e-4", "eos.background_pressure=300.0", "output.snapshot_every=1.0",
               "diagnostics.bubbles.enabled=false"):
         apply_override(raw, o)
-    sim = Simulation(validate(raw), comm)
-    for _ in range(STEPS):
-        sim.advance(1.0)
-    P = sim.P
-    parts = {k: np.concatenate(comm.allgather(P.real(k).copy())) for k in ("gid", "x", "v", "p", "kind")}
-    order = np.argsort(parts["gid"])
-    return {k: v[order] for k, v in parts.items()}
+    return _stepped_state(comm, raw, ("gid", "x", "v", "p", "kind"))
 
 
 @pytest.mark.parametrize("form", ["stress", "curvature"])
