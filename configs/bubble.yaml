@@ -88,7 +88,8 @@
 # - summation density, artificial viscosity 0.1, a 2 ms smooth start of the
 #   inflow and the outlet: as in bubble2d.yaml.
 # - interface.model diffuse with contact_angle 30 (angle through the water: a
-#   water-wetted plate, docs/model.md, physics/diffuse.py wall_colour).  At
+#   water-wetted plate, docs/model.md, physics/diffuse.py wall_colour; since
+#   session 49 the csf model reads it too, physics/csf.py (1w)).  At
 #   this resolution the wall colour saturates near the contact line for any
 #   angle below ~60 deg: 0 and 30 deg give the same foot (session 5).
 # - width 0.35 mm (0.7 dx; the default is h = 0.65 mm, a third of the bubble's
@@ -120,7 +121,11 @@
 #   (outputs in runs/bubble: bubbles.csv, detachments.csv, bubble_summary.txt,
 #   bubbles.png, bubble_detach_000.png, bubble_last.png, snap_*.h5,
 #   particles.xdmf)
-#   --set interface.model=csf            the CSF model (neutral walls): no detachment by 62 ms (a dome on a 2.5 mm foot; session 5)
+#   --set interface.model=csf            the CSF model, with the contact angle below (session 49, 2 ranks): the foot spreads
+#                                        to 2.46 mm by 20 ms, then retreats past the rim; DETACHES at 46.5-46.75 ms with
+#                                        72.9 mm^3 (1.79 x Davidson-Schueler, 1.58 x Tate); add
+#                                        --set interface.contact_angle=null for neutral walls (csf until session 49): no
+#                                        detachment by 70 ms (111 mm^3 on a 2.4 mm foot; session 5: none by 62 ms)
 #   --set interface.form=potential --set eos.background_pressure=50
 #                                        the contact line held at the rim, no pinch-off by 62 ms (session 9)
 #   --set time.end=0.15 --set params.top=0.018

@@ -18,8 +18,10 @@
 # - periodic in x: with side walls the CSF colour gradient at the contact
 #   line of the free surface with a wall accelerates the gas there (0.2 m/s
 #   in the first step) and the headspace churns;
-# - a nozzle, not a plain orifice: CSF has no contact-angle model (walls are
-#   left out of the colour sums: neutral wetting), so on a flat plate the gas
+# - a nozzle, not a plain orifice: CSF ran without a contact angle here (walls
+#   left out of the colour sums: neutral wetting; interface.contact_angle is
+#   null in this file, and the csf contact angle of session 49 has not been
+#   run in this scene), so on a flat plate the gas
 #   spreads over the plate (base 5 mm wide at 30 ms in a run without it);
 #   the nozzle's rim pins the contact line as a wetted plate's orifice edge
 #   would;
@@ -37,13 +39,14 @@
 # steps to t = 0.06 s in 31 min.  The bubble grows on the nozzle's rim into
 # a pear (attached area 18 mm^2 at 20 ms, 36 at 37 ms, 49 at 55 ms: 3.3 x the
 # quasi-static value), its neck stays about as wide as the slot, and it has
-# NOT detached by 60 ms.  Likely causes: neutral wetting (no contact-angle
-# model in csf: the gas creeps along the walls, the contact line sits at the
+# NOT detached by 60 ms.  Likely causes: neutral wetting (no contact angle
+# set: the gas creeps along the walls, the contact line sits at the
 # rim's outer edge), a planar 2D neck has no azimuthal curvature to pinch it,
 # and the artificial viscosity (about 12 x water's) slows the liquid closing
 # in.  Run it: mpirun -n 2 python -m psph configs/bubble2d.yaml
 # (--set params.Q=5.0e-4 for another flow rate; --set interface.model=diffuse
-# --set interface.contact_angle=30 for the DI-SPH model with a wetted plate).
+# --set interface.contact_angle=30 for the DI-SPH model with a wetted plate;
+# --set interface.contact_angle=30 alone gives csf the same plate, not run here).
 #
 # Reference (2D, quasi-static): buoyancy (rho_l - rho_g) g A against the two
 # contact lines' pull 2 sigma gives A = 2 sigma / (drho g) = 14.7 mm^2
