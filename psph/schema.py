@@ -317,7 +317,8 @@ SCHEMA = Section(
                                           "errors otherwise propel a drop that sits off the lattice's symmetry "
                                           "(docs/model.md). Right for free drops and bubbles; set false where an "
                                           "interface meets a wall (a contact line takes a net force from it). "
-                                          "null: true with the curvature form; ignored by diffuse"),
+                                          "null: true with the curvature form, false where interface.contact_angle "
+                                          "is set (a contact line); ignored by diffuse"),
                 "colour_smoothing": Key("int", default=1, min=0, max=4,
                                         doc="csf (ignored otherwise): Shepard averages of the colour over the neighbours before its "
                                             "gradient, the interface normal (one pair pass and halo refresh "
@@ -559,7 +560,10 @@ def physical_checks(cfg: dict, ctx) -> None:
             raise ctx.error(("interface", "normal_smoothing"), f"acts on the csf stress form only; interface is "
                                                               f"{itf['model']} / {itf['form']}")
         if itf["zero_net_force"] is None or itf["model"] != "csf":  # (ignored by diffuse, like colour_smoothing,
-            itf["zero_net_force"] = itf["model"] == "csf" and itf["form"] == "curvature"  # so a file runs with both)
+            # so a file runs with both); off where a contact angle makes a contact line, which takes a
+            # net force from the wall (csf (5z))
+            itf["zero_net_force"] = (itf["model"] == "csf" and itf["form"] == "curvature"
+                                     and itf["contact_angle"] is None)
         elif itf["zero_net_force"] and itf["form"] != "curvature":
             raise ctx.error(("interface", "zero_net_force"), f"acts on the csf curvature form only (the stress "
                                                             f"form conserves momentum pair by pair); "
@@ -572,6 +576,11 @@ def physical_checks(cfg: dict, ctx) -> None:
             if len(cw) != 2 or not cw[0] < cw[1]:
                 raise ctx.error(("interface", "curvature_widths"), f"must be two smoothing lengths [h1, h2] "
                                                                   f"in units of dx with h1 < h2, got {cw!r}")
+            if itf["contact_angle"] is not None:  # (its rows keep no wall neighbour: (1w) would not act)
+                raise ctx.error(("interface", "curvature_widths"), "is not combined with interface.contact_angle "
+                                                                  "on csf: the two-width list keeps no wall "
+                                                                  "neighbours, so the wall condition (1w) could "
+                                                                  "not act; use one width")
             if cw[0] < 1.0:
                 raise ctx.error(("interface", "curvature_widths"), f"h1 = {cw[0]:g} dx: a width under one "
                                                                   f"particle spacing sees too few neighbours "

@@ -147,7 +147,8 @@ interface's area, V_i |n_i| (|n| is the surface delta function):
 
 so the total momentum is conserved to round-off.  It enforces the continuum's
 integral on the sum of all interfaces, not per drop: a contact line, where the
-wall takes a net force, is outside it (set the option off there), and with
+wall takes a net force, is outside it (the option's default is off where
+``interface.contact_angle`` is set), and with
 several drops a share of one drop's error moves to the others.
 
 Contact angle (``interface.contact_angle`` set; null: none, the walls neutral as above).
@@ -168,8 +169,9 @@ makes it exact for a linear colour (Bonet & Lok 1999's gradient correction), whi
 sharp step overshoots instead (+12 % on the first row).  Without it the stress form's
 tension, sigma |n|, fell towards the wall, whose pull along the interface held a 2D cap near
 90 degrees (a set 30 read 84 at 20 dx, 59 with it; docs/validation.md, session 49).
-theta = 90: the interface meets the wall at a right angle; theta < 90: colour 1 wets the wall.  n^w is the wall particles' own colour
-gradient, so it turns round an edge (an orifice's rim) without a geometry.  A particle
+theta = 90: the interface meets the wall at a right angle; theta < 90: colour 1 wets the
+wall.  n^w is the wall particles' own colour gradient, so it turns round an edge (an
+orifice's rim) without a geometry.  A particle
 whose normal lies along the wall's (an interface parallel to it: |t| < 1e-6) is left as it
 is.  (1w) acts on the normal both forms take, so on the stress form's direction and the
 curvature form's divergence alike; with ``normal_smoothing`` the smoothing then averages
@@ -183,6 +185,8 @@ neighbours with the fluid particle's own stress,
 walls close the sum as if they held -Pi_i: the stress jumps at the wall, and the force of
 that jump on the contact line moved a 2D gas cap at 100:1 the wrong way (set at 60 degrees
 through the water, it spread to 160-170 by 40-50 ms; with (3m) near 70; session 49).
+The two-width curvature's list keeps no wall neighbours, so the schema refuses it with an
+angle.
 
 All loops are @njit(cache=True, fastmath=False), free of MPI and I/O.
 """

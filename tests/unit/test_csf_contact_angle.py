@@ -95,7 +95,7 @@ def test_a_normal_along_the_walls_is_left_as_it_is():
     assert np.array_equal(cn[mid], before[mid])
 
 
-def _resolved(model: str, angle):
+def _resolved(model: str, angle, **itf):
     raw = {"dim": 2, "domain": {"lo": [0, 0], "hi": [1, 1], "periodic": [True, True]}, "time": {"end": 0.1},
            "eos": {"sound_speed": 10.0},
            "resolution": {"dx": 0.05}, "phases": {"a": {"rho0": 1.0, "mu": 0.1}, "b": {"rho0": 1.0, "mu": 0.1}},
@@ -103,6 +103,7 @@ def _resolved(model: str, angle):
            "fluid": [{"shape": {"all": True}, "phase": "b"}]}
     if angle is not None:
         raw["interface"]["contact_angle"] = angle
+    raw["interface"].update(itf)
     return validate(raw)
 
 
@@ -114,3 +115,23 @@ def test_the_key_is_hashed_only_where_it_acts():
     csf_null = physics_hash(_resolved("csf", None))
     assert csf_null != physics_hash(_resolved("csf", 90.0))
     assert physics_hash(_resolved("csf", 90.0)) != physics_hash(_resolved("csf", 60.0))
+
+
+def test_a_contact_angle_turns_the_zero_net_force_off_unless_asked():
+    """A contact line takes a net force from the wall (csf (5z)): with an angle set, the
+    curvature form's zero net force defaults to off; without one it stays on."""
+    def resolved(angle, **itf):
+        cfg = _resolved("csf", angle, form="curvature", **itf)
+        return cfg["interface"]["zero_net_force"]
+
+    assert resolved(None) is True
+    assert resolved(60.0) is False
+    assert resolved(60.0, zero_net_force=True) is True  # (asked for: kept)
+
+
+def test_the_two_width_curvature_is_refused_with_a_contact_angle():
+    """Its interface rows keep no wall neighbour, so (1w) would silently not act."""
+    from psph.config import ConfigError
+
+    with pytest.raises(ConfigError, match="interface.curvature_widths"):
+        _resolved("csf", 60.0, form="curvature", curvature_widths=[1.5, 2.2])
